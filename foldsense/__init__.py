@@ -1,0 +1,29 @@
+"""foldsense: how is a garment lying on a table folded? From one top-view depth image.
+
+The pipeline runs ``depth → edges → junctions → dictionary → axis → graph / search → layers``;
+each stage is a plain function over numpy arrays and small frozen dataclasses.
+"""
+
+from __future__ import annotations
+
+from . import errors
+from .depth import DepthParams, as_depth_metres, fit_table_plane, load_depth, prepare_depth
+from .errors import *  # noqa: F403
+from .types import KINECT, DepthFrame, Intrinsics, Label, TablePlane
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "__version__",
+    "Label",
+    "Intrinsics",
+    "KINECT",
+    "TablePlane",
+    "DepthFrame",
+    "DepthParams",
+    "as_depth_metres",
+    "load_depth",
+    "fit_table_plane",
+    "prepare_depth",
+    *errors.__all__,
+]

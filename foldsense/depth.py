@@ -1,0 +1,547 @@
+"""Depth input: validation and loading, the table plane, height above the table, the garment mask.
+
+This is the first stage of the pipeline (``depth → edges → junctions → …``). It accepts what a
+depth sensor or a file gives and returns a :class:`~foldsense.types.DepthFrame`: depth in metres,
+the fitted table plane, the height map with the sensor's structured artefacts removed, and the
+garment mask.
+
+The table plane is fitted in inverse depth, where every plane is exactly linear in the pixel
+coordinates, by RANSAC whose score penalises points *below* a hypothesis: nothing lies under
+the table, so a garment that covers most of the view cannot win over the table. The fit is
+refined by least squares with an asymmetric window (the garment only ever lies above). Real
+Kinect-type frames add column banding of a few millimetres and a slightly warped table; with
+``DepthParams.remove_artefacts`` the band offsets (jumps between adjacent columns, or rows,
+that run across the whole image) and a robust quadratic surface through the table pixels are
+subtracted from the height map before the garment is segmented by hysteresis thresholding at
+multiples of the measured noise.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+from scipy import ndimage
+
+from .errors import (
+    DepthDtypeError,
+    DepthFileError,
+    DepthShapeError,
+    DepthValueError,
+    EmptyDepthError,
+    GarmentTouchesBorderError,
+    NoGarmentError,
+    NoValidDepthError,
+)
+from .types import KINECT, DepthFrame, Intrinsics, TablePlane, readonly
+
+__all__ = [
+    "DepthParams",
+    "as_depth_metres",
+    "load_depth",
+    "fit_table_plane",
+    "prepare_depth",
+    "DEPTH_SCALE_MM",
+    "DEPTH_SCALE_TUM",
+]
+
+logger = logging.getLogger(__name__)
+
+DEPTH_SCALE_MM = 1000.0
+"""Integer depth units per metre for millimetre images (Kinect, RealSense, CloPeMa)."""
+DEPTH_SCALE_TUM = 5000.0
+"""Integer depth units per metre in the TUM RGB-D benchmark's PNG files."""
+
+_MIN_SIDE_PX = 16
+_MAX_PLAUSIBLE_DEPTH_M = 20.0
+
+
+@dataclass(frozen=True, slots=True)
+class DepthParams:
+    """Knobs of the depth stage. Lengths in metres, sizes in pixels.
+
+    Attributes
+    ----------
+    min_valid_fraction : float
+        Fewer valid readings than this fraction of the image is :class:`NoValidDepthError`.
+    ransac_iterations : int
+        Plane hypotheses drawn by RANSAC.
+    ransac_threshold_m : float
+        Inlier band of a plane hypothesis (metres). Narrower than the thinnest cloth layer
+        stands above the table, so that a plane half-way between table and cloth cannot count
+        both as inliers.
+    ransac_below_penalty : float
+        Score penalty per point lying below a hypothesis by more than the threshold: nothing
+        lies under the table, so the lowest well-supported plane wins.
+    remove_artefacts : bool
+        Subtract column/row banding and a quadratic table warp.
+    band_orientation : {"vertical", "horizontal", "both", "none"}
+        Direction of the sensor's bands ("vertical": stripes running down the image, as on the
+        real Kinect-type frames). Bands parallel to the table's quantisation steps are kept.
+    band_jump_m : float
+        Smallest offset between adjacent sensor bands that is removed (metres); above the
+        1 mm rounding of integer-millimetre sensors, below the ~3.5 mm jumps of the real frames.
+    smoothing_sigma_px : float
+        Gaussian smoothing of the height map before thresholding (pixels); wide enough to
+        average out the quantisation sawtooth a tilted table makes (a period of ~8 px on the
+        real frames), since thin layers stand only one quantisation step above the table.
+    k_high, k_low : float
+        Hysteresis thresholds in units of the smoothed table noise: a garment region must
+        contain a pixel higher than ``k_high·σ`` and extends over pixels higher than ``k_low·σ``.
+    edge_fraction : float
+        A garment pixel must also reach this fraction of the highest smoothed height within
+        two smoothing sigmas, which undoes the swelling of the region around thick cloth.
+    min_high_m, min_low_m : float
+        Floors of the two thresholds (metres), for noise-free input.
+    min_garment_area_px : int
+        A region smaller than this is not a garment.
+    max_border_contact : float
+        Fraction of the garment's outline allowed to run along the image border or the
+        sensor's dead band; more means the outline is cut (:class:`GarmentTouchesBorderError`).
+        A real frame whose sleeve grazes the dead band for a few pixels is still analysed.
+    """
+
+    min_valid_fraction: float = 0.05
+    ransac_iterations: int = 256
+    ransac_threshold_m: float = 0.003
+    ransac_below_penalty: float = 3.0
+    remove_artefacts: bool = True
+    band_jump_m: float = 0.0016
+    band_orientation: str = "vertical"
+    smoothing_sigma_px: float = 4.0
+    k_high: float = 3.5
+    k_low: float = 2.0
+    edge_fraction: float = 0.5
+    min_high_m: float = 0.002
+    min_low_m: float = 0.0008
+    min_garment_area_px: int = 400
+    max_border_contact: float = 0.05
+
+    def __post_init__(self) -> None:
+        if self.band_orientation not in _BAND_ORIENTATIONS:
+            raise ValueError(f"band_orientation must be one of {_BAND_ORIENTATIONS}, got {self.band_orientation!r}")
+
+
+_BAND_ORIENTATIONS = ("vertical", "horizontal", "both", "none")
+
+
+def as_depth_metres(depth: np.ndarray, /, *, depth_scale: float = DEPTH_SCALE_MM) -> np.ndarray:
+    """Validate a depth image and convert it to float32 metres with NaN for missing readings.
+
+    Parameters
+    ----------
+    depth : (H, W) array
+        Float depth in metres (0, NaN or ±inf = no reading), or integer depth in sensor units
+        (``depth_scale`` units per metre; 0 = no reading), e.g. uint16 millimetres.
+    depth_scale : float
+        Units per metre of integer input: 1000 for millimetres, 5000 for TUM-style PNGs.
+
+    Returns
+    -------
+    (H, W) float32 array
+        Depth in metres, NaN where there is no reading. Always a new array.
+
+    Raises
+    ------
+    DepthDtypeError, DepthShapeError, EmptyDepthError, DepthValueError, NoValidDepthError
+    """
+    arr = np.asarray(depth)
+    if arr.dtype == bool or not (np.issubdtype(arr.dtype, np.integer) or np.issubdtype(arr.dtype, np.floating)):
+        raise DepthDtypeError(
+            f"depth must have an integer (e.g. uint16 millimetres) or floating (metres) dtype, got {arr.dtype}"
+        )
+    if arr.size == 0:
+        raise EmptyDepthError(f"depth image is empty (shape {arr.shape})")
+    if arr.ndim != 2:
+        raise DepthShapeError(f"depth must be a 2-D (H, W) image, got {arr.ndim}-D shape {arr.shape}")
+    if min(arr.shape) < _MIN_SIDE_PX:
+        raise DepthShapeError(f"depth image {arr.shape} is too small: both sides must be >= {_MIN_SIDE_PX} px")
+    if not depth_scale > 0:
+        raise DepthValueError(f"depth_scale must be positive, got {depth_scale}")
+
+    if np.issubdtype(arr.dtype, np.integer):
+        if arr.min() < 0:
+            raise DepthValueError("integer depth must not be negative (0 means no reading)")
+        metres = arr.astype(np.float32) / np.float32(depth_scale)
+        metres[arr == 0] = np.nan
+    else:
+        metres = arr.astype(np.float32, copy=True)
+        metres[~np.isfinite(metres) | (metres == 0)] = np.nan
+        if np.nanmin(metres, initial=np.inf) < 0:
+            raise DepthValueError("float depth must not be negative (0 or NaN means no reading)")
+
+    valid = np.isfinite(metres)
+    n_valid = int(valid.sum())
+    if n_valid == 0:
+        raise NoValidDepthError("depth image has no valid reading (all 0, NaN or inf)")
+    median = float(np.median(metres[valid]))
+    if median > _MAX_PLAUSIBLE_DEPTH_M:
+        hint = " (float input is read as metres: pass uint16 millimetres or divide by 1000)" if arr.dtype.kind == "f" else ""
+        raise DepthValueError(f"median depth {median:.1f} m is implausible for a table-top scene{hint}")
+    return metres
+
+
+def load_depth(path: str | Path, /, *, depth_scale: float = DEPTH_SCALE_MM, key: str = "depth") -> np.ndarray:
+    """Read a depth image from ``.npy``, ``.npz`` (array ``key``) or 16-bit ``.png``.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file. Its suffix chooses the reader.
+    depth_scale : float
+        Units per metre of integer data (PNG or integer arrays): 1000 for millimetres (default),
+        5000 for TUM-style PNGs. Float arrays are taken as metres.
+    key : str
+        The array inside an ``.npz`` archive.
+
+    Returns
+    -------
+    (H, W) float32 array
+        Depth in metres, NaN where there is no reading (see :func:`as_depth_metres`).
+
+    Raises
+    ------
+    DepthFileError
+        The file is missing, of an unknown type, lacks ``key``, or is not a single-channel image.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise DepthFileError(f"no depth file at {path}")
+    suffix = path.suffix.lower()
+    if suffix == ".npy":
+        data = np.load(path, allow_pickle=False)
+    elif suffix == ".npz":
+        with np.load(path, allow_pickle=False) as archive:
+            if key not in archive:
+                raise DepthFileError(f"{path.name} has no array {key!r} (it has {sorted(archive.files)})")
+            data = archive[key]
+    elif suffix == ".png":
+        data = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+        if data is None:
+            raise DepthFileError(f"{path.name} is not a readable PNG image")
+        if data.ndim != 2 or data.dtype != np.uint16:
+            raise DepthFileError(
+                f"{path.name} must be a single-channel 16-bit PNG, got {data.dtype} with shape {data.shape}"
+            )
+    else:
+        raise DepthFileError(f"unknown depth file type {suffix!r}: expected .npy, .npz or .png")
+    return as_depth_metres(data, depth_scale=depth_scale)
+
+
+def _plane_samples(depth: np.ndarray, stride: int) -> tuple[np.ndarray, np.ndarray]:
+    """Pixel coordinates (n, 3) as (x, y, 1) and depths (n,) of valid pixels on a grid."""
+    sub = depth[::stride, ::stride]
+    ys, xs = np.nonzero(np.isfinite(sub))
+    coords = np.stack([xs * stride, ys * stride, np.ones_like(xs)], axis=1).astype(np.float64)
+    return coords, sub[ys, xs].astype(np.float64)
+
+
+def fit_table_plane(
+    depth: np.ndarray,
+    /,
+    *,
+    params: DepthParams = DepthParams(),
+    rng: np.random.Generator | int | None = 0,
+) -> TablePlane:
+    """Fit the table plane to a depth image in metres (NaN = missing).
+
+    RANSAC over inverse depth (exactly linear in the pixel coordinates for any plane), scoring
+    each hypothesis by its inliers minus a penalty for points lying below it, then least-squares
+    refinement over an asymmetric window: points above the plane (the garment) are cut at
+    2σ, points below at 3σ.
+
+    Parameters
+    ----------
+    depth : (H, W) float array
+        Depth in metres, NaN where missing (the output of :func:`as_depth_metres`).
+    params : DepthParams
+        ``ransac_iterations``, ``ransac_threshold_m`` and ``ransac_below_penalty`` are used.
+    rng : Generator, int or None
+        Randomness of the RANSAC draws.
+
+    Returns
+    -------
+    TablePlane
+    """
+    rng = np.random.default_rng(rng)
+    coords, z = _plane_samples(depth, stride=4)
+    if z.size < 3:
+        raise NoValidDepthError("too few valid pixels to fit the table plane")
+    inv_z = 1.0 / z
+    score_idx = rng.choice(z.size, size=min(z.size, 4000), replace=False)
+    c_s, z_s = coords[score_idx], z[score_idx]
+
+    triples = rng.integers(0, z.size, size=(params.ransac_iterations, 3))
+    a_mat = coords[triples]  # (K, 3, 3)
+    ok = np.abs(np.linalg.det(a_mat)) > 1e-6
+    planes = np.linalg.solve(a_mat[ok], inv_z[triples[ok]][..., None])[..., 0]  # (K, 3)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        resid = 1.0 / (c_s @ planes.T) - z_s[:, None]  # table depth - depth: > 0 above the table
+    t = params.ransac_threshold_m
+    inliers = (np.abs(resid) < t).sum(axis=0)
+    below = (resid < -t).sum(axis=0)
+    best = planes[np.argmax(inliers - params.ransac_below_penalty * below)]
+
+    sigma = t / 2
+    for _ in range(6):
+        resid = 1.0 / (coords @ best) - z
+        keep = (resid > -3 * sigma) & (resid < 2 * sigma)
+        best, *_ = np.linalg.lstsq(coords[keep], inv_z[keep], rcond=None)
+        resid = 1.0 / (coords @ best) - z
+        below_half = -resid[(resid < 0) & (resid > -3 * sigma)]
+        if below_half.size > 10:
+            sigma = max(1.4826 * float(np.median(below_half)), 1e-4)
+    return TablePlane(float(best[0]), float(best[1]), float(best[2]))
+
+
+def _smooth(values: np.ndarray, sigma_px: float) -> np.ndarray:
+    """Gaussian smoothing that ignores NaN (normalised convolution); NaN only where no support."""
+    valid = np.isfinite(values)
+    filled = np.where(valid, values, 0.0).astype(np.float32)
+    weight = valid.astype(np.float32)
+    num = cv2.GaussianBlur(filled, (0, 0), sigma_px, borderType=cv2.BORDER_REPLICATE)
+    den = cv2.GaussianBlur(weight, (0, 0), sigma_px, borderType=cv2.BORDER_REPLICATE)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out = num / den
+    out[den < 1e-3] = np.nan
+    return out
+
+
+def _robust_sigma(values: np.ndarray) -> float:
+    values = values[np.isfinite(values)]
+    if values.size == 0:
+        return 0.0
+    return 1.4826 * float(np.median(np.abs(values - np.median(values))))
+
+
+def _band_profile(height: np.ndarray, valid: np.ndarray, axis: int, jump_m: float, gap: int = 4) -> np.ndarray:
+    """Offsets of the sensor's bands: columns (axis=0) or rows (axis=1) of constant bias.
+
+    A band edge is a jump, spread over two or three columns on the real frames, that runs down
+    the whole image; it shows as the median difference between columns ``gap`` apart, in each
+    third of the image alike. A garment edge between the same columns covers only some rows
+    and moves the median of at most one third. Jumps smaller than ``jump_m`` are taken as
+    noise, so the profile does not drift as a sum of small errors would.
+    """
+    h = height if axis == 0 else height.T
+    v = valid if axis == 0 else valid.T
+    n = h.shape[1]
+    both = v[:, gap:] & v[:, :-gap]
+    diff = np.where(both, h[:, gap:] - h[:, :-gap], np.nan)
+    medians = []
+    for rows in np.array_split(np.arange(diff.shape[0]), 3):
+        part = diff[rows]
+        ok = np.isfinite(part).sum(axis=0) >= 10
+        med = np.zeros(part.shape[1])
+        med[ok] = np.nanmedian(part[:, ok], axis=0)
+        medians.append(med)
+    medians = np.array(medians)
+    level = np.median(medians, axis=0)
+    agree = (np.abs(medians) > jump_m / 2).all(axis=0) & (np.abs(np.sign(medians).sum(axis=0)) == 3)
+    strength = np.where(agree & (np.abs(level) > jump_m), np.abs(level), 0.0)
+    # one jump per edge: keep the strongest difference within each run of gap columns
+    peak = strength > 0
+    peak &= strength >= ndimage.maximum_filter1d(strength, size=2 * gap + 1)
+    profile = np.zeros(n)
+    for i in np.flatnonzero(peak):
+        profile[i + gap // 2 + 1 :] += level[i]
+    return profile - np.median(profile)
+
+
+def _bands_separable(plane: TablePlane, shape: tuple[int, int], axis: int, step: float = 0.0029) -> bool:
+    """Whether bands along ``axis`` can be told from the quantisation steps of a tilted table.
+
+    Inverse-depth quantisation cuts a tilted table into steps along the plane's level lines;
+    where those lines run within 30° of the bands and the image crosses more than three of
+    them, a step looks just like a band edge, and removing "bands" would add error.
+    """
+    along, across = (plane.b, plane.a) if axis == 0 else (plane.a, plane.b)
+    angle_to_bands = np.degrees(np.arctan2(abs(along), abs(across)))  # 90° = level lines across the bands
+    steps_across = abs(across) * shape[1 - axis] / step
+    return bool(angle_to_bands > 30.0 or steps_across < 3.0)
+
+
+def _quadratic_surface(height: np.ndarray, table: np.ndarray, stride: int = 4) -> np.ndarray:
+    """Robust quadratic surface in (x, y) through ``height`` on ``table`` pixels.
+
+    Refitted with the same asymmetric window as the plane: cloth the table mask missed only
+    ever lies above the surface.
+    """
+    h, w = height.shape
+    ys, xs = np.nonzero(table[::stride, ::stride])
+    if ys.size < 12:
+        return np.zeros_like(height)
+    ys, xs = ys * stride, xs * stride
+    x, y = xs / w - 0.5, ys / h - 0.5
+    basis = np.stack([np.ones_like(x), x, y, x * x, x * y, y * y], axis=1)
+    values = height[ys, xs]
+    coef = np.zeros(6)  # start from the plane, so cloth the mask missed cannot pull the first fit
+    for _ in range(4):
+        resid = values - basis @ coef
+        below = -resid[resid < 0]
+        sigma = 1.4826 * float(np.median(below)) if below.size > 10 else 1e-3
+        keep = (resid > -3 * sigma) & (resid < 2 * sigma)
+        if keep.sum() < 12:
+            break
+        coef, *_ = np.linalg.lstsq(basis[keep], values[keep], rcond=None)
+    gx = (np.arange(w) / w - 0.5)[None, :]
+    gy = (np.arange(h) / h - 0.5)[:, None]
+    return (coef[0] + coef[1] * gx + coef[3] * gx * gx) + gy * (coef[2] + coef[4] * gx + coef[5] * gy)
+
+
+def _lower_sigma(values: np.ndarray, valid: np.ndarray) -> float:
+    """Noise sigma from the part of the distribution below zero (the garment lies only above)."""
+    below = values[valid & (values < 0)]
+    return 1.4826 * float(np.median(-below)) if below.size > 10 else 0.0
+
+
+def _segment(height: np.ndarray, valid: np.ndarray, params: DepthParams) -> tuple[np.ndarray, float]:
+    """Garment mask by hysteresis on the smoothed height map, and the smoothed table noise.
+
+    Smoothing widens every step by about its sigma, so the thresholded region would swell
+    around thick cloth; a pixel therefore also has to reach ``params.edge_fraction`` of the
+    highest smoothed height near it, which puts the outline back within a pixel or two of the
+    step whatever the cloth's thickness.
+    """
+    smooth = _smooth(height, params.smoothing_sigma_px)
+    finite = np.isfinite(smooth)
+    below = smooth[finite & (smooth < 0)]
+    # The table's noise is symmetric and the garment lies only above it, so the lower half of
+    # the residual distribution measures the noise without being biased by the garment.
+    sigma = 1.4826 * float(np.median(-below)) if below.size > 10 else 0.0
+    high = max(params.k_high * sigma, params.min_high_m)
+    low = max(params.k_low * sigma, params.min_low_m)
+    filled = np.where(finite, smooth, 0.0).astype(np.float32)
+    radius = int(np.ceil(2 * params.smoothing_sigma_px))
+    local_max = cv2.dilate(filled, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius + 1, 2 * radius + 1)))
+    above_low = finite & (filled > low) & (filled > params.edge_fraction * local_max)
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(above_low.astype(np.uint8), connectivity=8)
+    seeded = np.zeros(n, dtype=bool)
+    seeded[np.unique(labels[finite & (filled > high)])] = True
+    seeded[0] = False
+    if not seeded.any():
+        return np.zeros_like(valid), sigma
+    areas = np.where(seeded, stats[:, cv2.CC_STAT_AREA], -1)
+    mask = _fill_holes(labels == int(np.argmax(areas)))
+    # a one-pixel opening removes spurs that speckle attaches to the outline
+    mask = cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    if n > 2:
+        return labels == 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA])), sigma
+    return mask.astype(bool), sigma
+
+
+def _fill_holes(mask: np.ndarray) -> np.ndarray:
+    """``mask`` with every enclosed hole filled (background not reachable from the border)."""
+    padded = np.pad(~mask, 1, constant_values=True).astype(np.uint8)
+    cv2.floodFill(padded, None, (0, 0), 2)
+    return padded[1:-1, 1:-1] != 2
+
+
+def _outside_region(valid: np.ndarray) -> np.ndarray:
+    """The image border ring plus every missing pixel connected to it (the sensor's dead bands)."""
+    border = np.zeros_like(valid)
+    border[0, :] = border[-1, :] = border[:, 0] = border[:, -1] = True
+    labels, _ = ndimage.label(~valid, structure=np.ones((3, 3)))
+    touching = np.unique(labels[border & ~valid])
+    return border | np.isin(labels, touching[touching > 0])
+
+
+def _border_contact(mask: np.ndarray, valid: np.ndarray) -> tuple[int, int]:
+    """Outline pixels of ``mask`` next to the outside region, and the outline's length (pixels)."""
+    cross = np.array([[0, 1, 0], [1, 1, 1], [0, 1, 0]], np.uint8)
+    m8 = mask.astype(np.uint8)
+    outline = mask & ~cv2.erode(m8, cross, borderType=cv2.BORDER_CONSTANT, borderValue=0).astype(bool)
+    near_outside = cv2.dilate(_outside_region(valid).astype(np.uint8), cross).astype(bool)
+    return int((outline & near_outside).sum()), int(outline.sum())
+
+
+def prepare_depth(
+    depth: np.ndarray,
+    /,
+    *,
+    params: DepthParams = DepthParams(),
+    intrinsics: Intrinsics = KINECT,
+    depth_scale: float = DEPTH_SCALE_MM,
+    rng: np.random.Generator | int | None = 0,
+) -> DepthFrame:
+    """Validate a depth image, fit the table, and find the garment.
+
+    Parameters
+    ----------
+    depth : (H, W) array
+        Float metres (0/NaN = missing) or integer sensor units (``depth_scale`` per metre).
+    params : DepthParams
+        Thresholds of the stage.
+    intrinsics : Intrinsics
+        The camera, used to turn the inverse-depth plane into metric heights.
+    depth_scale : float
+        Units per metre of integer input.
+    rng : Generator, int or None
+        Randomness of the RANSAC plane fit (deterministic by default).
+
+    Returns
+    -------
+    DepthFrame
+
+    Raises
+    ------
+    DepthDtypeError, DepthShapeError, EmptyDepthError, DepthValueError, NoValidDepthError
+        Bad input (see :func:`as_depth_metres`).
+    NoGarmentError
+        Nothing stands above the table by more than the noise.
+    GarmentTouchesBorderError
+        The garment reaches the image border or the sensor's dead band.
+    """
+    metres = as_depth_metres(depth, depth_scale=depth_scale)
+    valid = np.isfinite(metres)
+    if valid.mean() < params.min_valid_fraction:
+        raise NoValidDepthError(
+            f"only {valid.mean():.1%} of pixels have a reading (need {params.min_valid_fraction:.0%})"
+        )
+    plane = fit_table_plane(metres, params=params, rng=rng)
+    _, distance = plane.normal_distance(intrinsics)
+    table_depth = plane.depth(metres.shape)
+    height = distance * (1.0 - metres / table_depth)  # exact height above the plane along its normal
+
+    if params.remove_artefacts:
+        for axis, orientation in ((0, "vertical"), (1, "horizontal")):
+            if params.band_orientation in (orientation, "both") and _bands_separable(plane, metres.shape, axis):
+                profile = _band_profile(height, valid, axis, params.band_jump_m)
+                height = height - (profile[None, :] if axis == 0 else profile[:, None])
+    mask, _ = _segment(height, valid, params)
+    if params.remove_artefacts:
+        for _ in range(2):  # the second pass sees the thin cloth the first mask missed
+            table = valid & ~cv2.dilate(mask.astype(np.uint8), np.ones((9, 9), np.uint8)).astype(bool)
+            height = height - _quadratic_surface(np.nan_to_num(height), table)
+            mask, _ = _segment(height, valid, params)
+
+    grown = cv2.dilate(mask.astype(np.uint8), np.ones((7, 7), np.uint8)).astype(bool)
+    noise = _robust_sigma(height[valid & ~grown])
+    area = int(mask.sum())
+    if area < params.min_garment_area_px:
+        raise NoGarmentError(
+            f"no garment above the table: the largest raised region has {area} px "
+            f"(need {params.min_garment_area_px}); table noise {noise * 1e3:.2f} mm"
+        )
+    contact, outline_length = _border_contact(mask, valid)
+    if contact > params.max_border_contact * outline_length:
+        raise GarmentTouchesBorderError(
+            f"the garment touches the image border or the sensor's dead band along {contact} of its "
+            f"{outline_length} outline pixels (allowed {params.max_border_contact:.0%}); its outline is "
+            "cut, so folds cannot be analysed"
+        )
+    height = height.astype(np.float32)
+    height[~valid] = np.nan
+    return DepthFrame(
+        depth=readonly(metres),
+        valid=readonly(valid),
+        table=plane,
+        height=readonly(height),
+        noise_sigma=noise,
+        garment_mask=readonly(mask),
+        intrinsics=intrinsics,
+    )
