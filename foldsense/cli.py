@@ -1,0 +1,107 @@
+"""The ``foldsense`` command line. Each subcommand parses its flags and calls a library function."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .errors import FoldsenseError
+
+__all__ = ["main", "build_parser", "write_scenes"]
+
+
+def write_scenes(
+    out_dir: str | Path,
+    *,
+    n: int,
+    seed: int,
+    n_folds: int,
+    sequential: bool = False,
+    noise_scale: float = 1.0,
+    ideal_sensor: bool = False,
+    preview: bool = False,
+) -> list[Path]:
+    """Generate ``n`` scenes with seeds ``seed … seed + n - 1`` into ``out_dir``.
+
+    Each scene is ``scene_s{seed:07d}.npz`` (see :func:`foldsense.synth.save_scene`), with a
+    ``.png`` preview beside it when ``preview``. Returns the written ``.npz`` paths.
+    """
+    from . import plot
+    from .synth import SceneConfig, SensorModel, make_scene, save_scene
+
+    sensor = SensorModel.ideal() if ideal_sensor else SensorModel().scaled(noise_scale)
+    config = SceneConfig(n_folds=n_folds, sequential=sequential, sensor=sensor)
+    out = Path(out_dir)
+    written = []
+    for s in range(seed, seed + n):
+        scene = make_scene(s, config)
+        path = save_scene(scene, out / f"scene_s{s:07d}.npz")
+        if preview:
+            plot.write_png(path.with_suffix(".png"), plot.scene_preview(scene))
+        written.append(path)
+    return written
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="foldsense", description="Fold axes and layers of a garment from one depth image.")
+    parser.add_argument("--version", action="version", version=f"foldsense {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    demo = sub.add_parser("demo", help="run the pipeline on one synthetic scene and write a picture")
+    demo.add_argument("--seed", type=int, default=0, help="scene seed (default 0)")
+    demo.add_argument("--folds", type=int, choices=(0, 1, 2), default=1, help="number of folds (default 1)")
+    demo.add_argument("--out", type=Path, default=Path("foldsense_demo.png"), help="PNG to write")
+
+    synth = sub.add_parser("synth", help="generate synthetic scenes with ground truth (.npz)")
+    synth.add_argument("--n", type=int, default=10, help="number of scenes")
+    synth.add_argument("--folds", type=int, choices=(0, 1, 2), default=1)
+    synth.add_argument("--seed", type=int, default=0, help="seed of the first scene; scene i uses seed + i")
+    synth.add_argument("--out", type=Path, required=True, help="output folder")
+    synth.add_argument("--preview", action=argparse.BooleanOptionalAction, default=False, help="write a PNG per scene")
+    synth.add_argument("--sequential", action=argparse.BooleanOptionalAction, default=False,
+                       help="with two folds, let the second flap fold over the first")
+    synth.add_argument("--noise-scale", type=float, default=1.0, help="scale every sensor artefact (default 1)")
+    synth.add_argument("--ideal-sensor", action=argparse.BooleanOptionalAction, default=False,
+                       help="noise-free depth, every pixel valid")
+
+    stats = sub.add_parser("sensor-stats", help="noise statistics of depth files, to compare with the sensor model")
+    stats.add_argument("files", nargs="+", type=Path)
+    stats.add_argument("--depth-scale", type=float, default=1000.0, help="integer units per metre (1000 = mm, 5000 = TUM)")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; returns the exit status (0 ok, 2 bad input)."""
+    args = build_parser().parse_args(argv)
+    try:
+        if args.command == "demo":
+            from .demo import run_demo
+
+            print(run_demo(args.out, seed=args.seed, n_folds=args.folds).summary)
+        elif args.command == "synth":
+            if args.n < 1:
+                raise SystemExit("foldsense synth: --n must be at least 1")
+            paths = write_scenes(
+                args.out, n=args.n, seed=args.seed, n_folds=args.folds, sequential=args.sequential,
+                noise_scale=args.noise_scale, ideal_sensor=args.ideal_sensor, preview=args.preview,
+            )
+            print(f"wrote {len(paths)} scene(s) to {args.out}")
+        elif args.command == "sensor-stats":
+            from .depth import load_depth, prepare_depth
+            from .synth import sensor_statistics
+
+            for path in args.files:
+                st = sensor_statistics(prepare_depth(load_depth(path, depth_scale=args.depth_scale)))
+                print(path.name, " ".join(f"{k}={v:.4g}" for k, v in st.items()))
+    except FoldsenseError as exc:
+        print(f"foldsense: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
+del np, replace
