@@ -80,14 +80,24 @@ class DepthParams:
         Subtract column/row banding and a quadratic table warp.
     band_orientation : {"vertical", "horizontal", "both", "none"}
         Direction of the sensor's bands ("vertical": stripes running down the image, as on the
-        real Kinect-type frames). Bands parallel to the table's quantisation steps are kept.
+        real Kinect-type frames), or none.
+    band_jump_steps : float
+        ... and at least this many quantisation steps of the sensor at the frame's depth: a
+        steeply tilted table's steps leave partial jumps in the column medians.
+    quantisation_step : float
+        The sensor's inverse-depth quantisation step (1/m): 2.9e-3 on the real frames, so a
+        depth step is ``q·z²`` (2.9 mm at 1 m).
     band_jump_m : float
-        Smallest offset between adjacent sensor bands that is removed (metres); above the
-        1 mm rounding of integer-millimetre sensors, below the ~3.5 mm jumps of the real frames.
+        Smallest offset between adjacent sensor bands that is removed (metres): above the
+        1 mm rounding of integer-millimetre sensors and the partial jumps that the table's
+        quantisation steps leave in a median (up to ~1.6 mm on the real frames), below the
+        ~3.5 mm band jumps of the real frames.
     smoothing_sigma_px : float
         Gaussian smoothing of the height map before thresholding (pixels); wide enough to
         average out the quantisation sawtooth a tilted table makes (a period of ~8 px on the
         real frames), since thin layers stand only one quantisation step above the table.
+    rim_sigma_px : float
+        Lighter smoothing used to place the outline on the region's rim (pixels).
     k_high, k_low : float
         Hysteresis thresholds in units of the smoothed table noise: a garment region must
         contain a pixel higher than ``k_high·σ`` and extends over pixels higher than ``k_low·σ``.
@@ -109,9 +119,12 @@ class DepthParams:
     ransac_threshold_m: float = 0.003
     ransac_below_penalty: float = 3.0
     remove_artefacts: bool = True
-    band_jump_m: float = 0.0016
+    band_jump_m: float = 0.002
+    band_jump_steps: float = 0.6
+    quantisation_step: float = 0.0029
     band_orientation: str = "vertical"
     smoothing_sigma_px: float = 4.0
+    rim_sigma_px: float = 4.0
     k_high: float = 3.5
     k_low: float = 2.0
     edge_fraction: float = 0.5
@@ -321,9 +334,10 @@ def _band_profile(height: np.ndarray, valid: np.ndarray, axis: int, jump_m: floa
     """Offsets of the sensor's bands: columns (axis=0) or rows (axis=1) of constant bias.
 
     A band edge is a jump, spread over two or three columns on the real frames, that runs down
-    the whole image; it shows as the median difference between columns ``gap`` apart, in each
-    third of the image alike. A garment edge between the same columns covers only some rows
-    and moves the median of at most one third. Jumps smaller than ``jump_m`` are taken as
+    the whole image; it shows as the median difference between columns ``gap`` apart in the
+    top strip (15 % of the rows), the middle and the bottom strip alike. A garment never
+    reaches the border, so its edge between the same columns can move the median of the
+    middle but hardly of the strips next to the border. Jumps smaller than ``jump_m`` are taken as
     noise, so the profile does not drift as a sum of small errors would.
     """
     h = height if axis == 0 else height.T
@@ -331,8 +345,13 @@ def _band_profile(height: np.ndarray, valid: np.ndarray, axis: int, jump_m: floa
     n = h.shape[1]
     both = v[:, gap:] & v[:, :-gap]
     diff = np.where(both, h[:, gap:] - h[:, :-gap], np.nan)
+    rows_valid = np.flatnonzero(both.any(axis=1))
+    if rows_valid.size < 30:
+        return np.zeros(n)
+    top, bottom = rows_valid[0], rows_valid[-1] + 1
+    strip = max((bottom - top) * 15 // 100, 10)
     medians = []
-    for rows in np.array_split(np.arange(diff.shape[0]), 3):
+    for rows in (np.arange(top, top + strip), np.arange(top + strip, bottom - strip), np.arange(bottom - strip, bottom)):
         part = diff[rows]
         ok = np.isfinite(part).sum(axis=0) >= 10
         med = np.zeros(part.shape[1])
@@ -349,19 +368,6 @@ def _band_profile(height: np.ndarray, valid: np.ndarray, axis: int, jump_m: floa
     for i in np.flatnonzero(peak):
         profile[i + gap // 2 + 1 :] += level[i]
     return profile - np.median(profile)
-
-
-def _bands_separable(plane: TablePlane, shape: tuple[int, int], axis: int, step: float = 0.0029) -> bool:
-    """Whether bands along ``axis`` can be told from the quantisation steps of a tilted table.
-
-    Inverse-depth quantisation cuts a tilted table into steps along the plane's level lines;
-    where those lines run within 30° of the bands and the image crosses more than three of
-    them, a step looks just like a band edge, and removing "bands" would add error.
-    """
-    along, across = (plane.b, plane.a) if axis == 0 else (plane.a, plane.b)
-    angle_to_bands = np.degrees(np.arctan2(abs(along), abs(across)))  # 90° = level lines across the bands
-    steps_across = abs(across) * shape[1 - axis] / step
-    return bool(angle_to_bands > 30.0 or steps_across < 3.0)
 
 
 def _quadratic_surface(height: np.ndarray, table: np.ndarray, stride: int = 4) -> np.ndarray:
@@ -401,10 +407,13 @@ def _lower_sigma(values: np.ndarray, valid: np.ndarray) -> float:
 def _segment(height: np.ndarray, valid: np.ndarray, params: DepthParams) -> tuple[np.ndarray, float]:
     """Garment mask by hysteresis on the smoothed height map, and the smoothed table noise.
 
-    Smoothing widens every step by about its sigma, so the thresholded region would swell
-    around thick cloth; a pixel therefore also has to reach ``params.edge_fraction`` of the
-    highest smoothed height near it, which puts the outline back within a pixel or two of the
-    step whatever the cloth's thickness.
+    The region is found on a strongly smoothed map (the sensor's noise is correlated over a
+    few pixels, so only wide smoothing lifts thin cloth out of it). Smoothing widens every
+    step by about its sigma, so the region swells around thick cloth; a pixel on the region's
+    rim (within two smoothing sigmas of its edge) therefore also has to reach
+    ``params.edge_fraction`` of the highest lightly smoothed height near it, which puts the outline back within a pixel or two of the step whatever the cloth's
+    thickness, and cuts the necks by which table noise clings to the garment. Inside the rim,
+    wrinkles and hems standing above the cloth do not punch holes.
     """
     smooth = _smooth(height, params.smoothing_sigma_px)
     finite = np.isfinite(smooth)
@@ -415,23 +424,34 @@ def _segment(height: np.ndarray, valid: np.ndarray, params: DepthParams) -> tupl
     high = max(params.k_high * sigma, params.min_high_m)
     low = max(params.k_low * sigma, params.min_low_m)
     filled = np.where(finite, smooth, 0.0).astype(np.float32)
+    coarse = _largest_seeded(finite & (filled > low), finite & (filled > high))
+    if coarse is None:
+        return np.zeros_like(valid), sigma
+    coarse = _fill_holes(coarse)
+    fine = np.nan_to_num(_smooth(height, params.rim_sigma_px)).astype(np.float32)
     radius = int(np.ceil(2 * params.smoothing_sigma_px))
-    local_max = cv2.dilate(filled, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius + 1, 2 * radius + 1)))
-    above_low = finite & (filled > low) & (filled > params.edge_fraction * local_max)
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(above_low.astype(np.uint8), connectivity=8)
+    disk = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius + 1, 2 * radius + 1))
+    local_max = cv2.dilate(fine, disk)
+    rim = coarse & ~cv2.erode(coarse.astype(np.uint8), disk).astype(bool)
+    mask = coarse & ~(rim & (fine < params.edge_fraction * local_max))
+    mask = _largest_seeded(mask, mask)
+    if mask is None:
+        return np.zeros_like(valid), sigma
+    mask = _fill_holes(mask)
+    # a one-pixel opening removes spurs that speckle attaches to the outline
+    mask = cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8)).astype(bool)
+    return _largest_seeded(mask, mask), sigma
+
+
+def _largest_seeded(region: np.ndarray, seeds: np.ndarray) -> np.ndarray | None:
+    """The largest 8-connected component of ``region`` that contains a ``seeds`` pixel."""
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(region.astype(np.uint8), connectivity=8)
     seeded = np.zeros(n, dtype=bool)
-    seeded[np.unique(labels[finite & (filled > high)])] = True
+    seeded[np.unique(labels[seeds & region])] = True
     seeded[0] = False
     if not seeded.any():
-        return np.zeros_like(valid), sigma
-    areas = np.where(seeded, stats[:, cv2.CC_STAT_AREA], -1)
-    mask = _fill_holes(labels == int(np.argmax(areas)))
-    # a one-pixel opening removes spurs that speckle attaches to the outline
-    mask = cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8))
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
-    if n > 2:
-        return labels == 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA])), sigma
-    return mask.astype(bool), sigma
+        return None
+    return labels == int(np.argmax(np.where(seeded, stats[:, cv2.CC_STAT_AREA], -1)))
 
 
 def _fill_holes(mask: np.ndarray) -> np.ndarray:
@@ -509,8 +529,9 @@ def prepare_depth(
 
     if params.remove_artefacts:
         for axis, orientation in ((0, "vertical"), (1, "horizontal")):
-            if params.band_orientation in (orientation, "both") and _bands_separable(plane, metres.shape, axis):
-                profile = _band_profile(height, valid, axis, params.band_jump_m)
+            if params.band_orientation in (orientation, "both"):
+                step = params.quantisation_step * float(np.nanmedian(metres)) ** 2
+                profile = _band_profile(height, valid, axis, max(params.band_jump_m, params.band_jump_steps * step))
                 height = height - (profile[None, :] if axis == 0 else profile[:, None])
     mask, _ = _segment(height, valid, params)
     if params.remove_artefacts:

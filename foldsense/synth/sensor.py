@@ -6,7 +6,8 @@ What the real frames show (measured by :func:`sensor_statistics`, see the README
   2.9·10⁻³ m⁻¹ (2.9 mm at 1 m, 4 mm at 1.2 m), then rounded to whole millimetres;
 * about 88 % of horizontally adjacent table pixels read exactly the same value: the noise is
   spatially correlated, not white;
-* column banding: the table's offset jumps by a few millimetres at a handful of columns;
+* column banding: the table drops by about 3.5 mm at a few columns and climbs back linearly
+  in between (a sawtooth);
 * a table that is not quite planar (a smooth warp of a millimetre or two);
 * dead bands with no reading along the borders: 12 rows at the top, 15 at the bottom, 10
   columns on the left and about 31 on the right; no missing pixels inside.
@@ -56,7 +57,7 @@ class SensorModel:
     banding : bool
         Banding on/off.
     band_amplitude_m : float
-        Standard deviation of the per-band depth offsets (at 1 m, scaled with depth squared).
+        Mean depth jump at a band edge at 1 m (scaled with depth squared; ±30 % per edge).
     band_count : tuple of int
         Range (inclusive) of the number of bands across the image.
     band_orientation : {"vertical", "horizontal"}
@@ -87,7 +88,7 @@ class SensorModel:
     inverse_depth_step: float = 0.0029
     output_resolution_m: float = 0.001
     banding: bool = True
-    band_amplitude_m: float = 0.0022
+    band_amplitude_m: float = 0.0026
     band_count: tuple[int, int] = (3, 6)
     band_orientation: str = "vertical"
     table_warp: bool = True
@@ -129,6 +130,28 @@ class SensorModel:
     def to_dict(self) -> dict:
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
+    def _band_profile(self, shape: tuple[int, int], rng: np.random.Generator) -> np.ndarray:
+        """Banding offsets at 1 m: a sawtooth, as on the real frames.
+
+        On the real pants frame the table drops by ~3.5 mm at three columns (89, 313, 536) and
+        climbs back linearly in between: sharp edges of one sign, ramps between them.
+        """
+        h, w = shape
+        length = w if self.band_orientation == "vertical" else h
+        n_edges = int(rng.integers(self.band_count[0], self.band_count[1] + 1)) - 1
+        period = length / max(n_edges, 1)
+        edges = np.sort((np.arange(n_edges) + rng.uniform(0.2, 0.8, n_edges)) * period)
+        sign = rng.choice([-1.0, 1.0])
+        jumps = sign * self.band_amplitude_m * rng.uniform(0.7, 1.3, n_edges)
+        x = np.arange(length, dtype=np.float64)
+        profile = np.zeros(length)
+        for edge, jump in zip(edges, jumps):
+            # a ramp over two or three columns, as the real edges are
+            profile += jump * np.clip((x - edge) / 2.5 + 0.5, 0.0, 1.0)
+        # climb back linearly between the edges, so the bands add no overall slope
+        profile -= np.polyval(np.polyfit(x, profile, 1), x)
+        return profile[None, :] if self.band_orientation == "vertical" else profile[:, None]
+
     def apply(self, depth: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """Turn a noise-free depth image (metres) into what the sensor reports.
 
@@ -161,15 +184,7 @@ class SensorModel:
                 warp += np.cos(kx * xx + ky * yy + rng.uniform(0, 2 * np.pi))
             out += self.table_warp_m * warp / 3.0 * 1.7
         if self.banding and self.band_amplitude_m > 0:
-            n_bands = int(rng.integers(self.band_count[0], self.band_count[1] + 1))
-            length = w if self.band_orientation == "vertical" else h
-            cuts = np.sort(rng.integers(1, length, n_bands - 1))
-            offsets = rng.normal(0.0, self.band_amplitude_m, n_bands)
-            profile = offsets[np.searchsorted(cuts, np.arange(length), side="right")]
-            # band edges ramp over two or three columns on the real frames
-            profile = np.convolve(np.pad(profile, 1, mode="edge"), np.ones(3) / 3, mode="valid")
-            band = profile[None, :] if self.band_orientation == "vertical" else profile[:, None]
-            out += band * z * z
+            out += z * z * self._band_profile(z.shape, rng)
         if self.noise and self.noise_sigma_m > 0:
             white = rng.standard_normal(z.shape)
             if self.noise_correlation_px > 0:

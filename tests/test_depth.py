@@ -1,0 +1,254 @@
+"""The depth stage: validation, loading, table plane, height map, garment mask."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import pytest
+
+import foldsense as fs
+from foldsense.depth import DEPTH_SCALE_TUM
+from foldsense.synth import SceneConfig, SensorModel, make_scene
+
+from .conftest import REAL_FRAMES, polygon_mask
+
+
+def _flat_table(tilt_deg: float = 0.0, distance: float = 0.9) -> np.ndarray:
+    k = fs.KINECT
+    n = np.array([np.sin(np.radians(tilt_deg)), 0.0, np.cos(np.radians(tilt_deg))])
+    return fs.TablePlane.from_normal_distance(n, distance, k).depth((k.height, k.width)).astype(np.float32)
+
+
+def _table_with_box(height_m: float = 0.01, box=(200, 150, 440, 330)) -> np.ndarray:
+    depth = _flat_table(3.0)
+    x0, y0, x1, y1 = box
+    depth[y0:y1, x0:x1] -= height_m
+    return depth
+
+
+# --- conversion and validation ------------------------------------------------------------
+
+
+def test_float_metres_pass_through_with_missing_as_nan():
+    depth = _table_with_box()
+    depth[0, 0], depth[0, 1], depth[0, 2] = 0.0, np.nan, np.inf
+    out = fs.as_depth_metres(depth)
+    assert out.dtype == np.float32
+    assert np.isnan(out[0, :3]).all()
+    np.testing.assert_array_equal(out[1:], depth[1:])
+
+
+@pytest.mark.parametrize(("scale", "dtype"), [(1000.0, np.uint16), (DEPTH_SCALE_TUM, np.uint16), (1000.0, np.int32)])
+def test_integer_depth_is_divided_by_its_scale(scale, dtype):
+    raw = np.full((48, 64), 4500, dtype=dtype)
+    raw[0, 0] = 0
+    out = fs.as_depth_metres(raw, depth_scale=scale)
+    assert np.isnan(out[0, 0])
+    assert out[1, 1] == pytest.approx(4500 / scale)
+
+
+@pytest.mark.parametrize(
+    ("depth", "error", "match"),
+    [
+        (np.zeros(100, np.float32), fs.DepthShapeError, "2-D"),
+        (np.zeros((4, 48, 64), np.float32), fs.DepthShapeError, "2-D"),
+        (np.ones((8, 640), np.float32), fs.DepthShapeError, "too small"),
+        (np.zeros((0, 640), np.float32), fs.EmptyDepthError, "empty"),
+        (np.ones((48, 64), dtype=bool), fs.DepthDtypeError, "dtype"),
+        (np.ones((48, 64), dtype=complex), fs.DepthDtypeError, "dtype"),
+        (np.full((48, 64), "1.0"), fs.DepthDtypeError, "dtype"),
+        (np.full((48, 64), 1.0, dtype=object), fs.DepthDtypeError, "dtype"),
+        (np.zeros((48, 64), np.uint16), fs.NoValidDepthError, "no valid"),
+        (np.full((48, 64), np.nan, np.float32), fs.NoValidDepthError, "no valid"),
+        (np.full((48, 64), -1.0, np.float32), fs.DepthValueError, "negative"),
+        (np.full((48, 64), -5, np.int16), fs.DepthValueError, "negative"),
+        (np.full((48, 64), 900.0, np.float32), fs.DepthValueError, "millimetres"),
+    ],
+)
+def test_bad_depth_raises_its_own_error(depth, error, match):
+    with pytest.raises(error, match=match):
+        fs.as_depth_metres(depth)
+    with pytest.raises(error, match=match):
+        fs.prepare_depth(depth)
+
+
+def test_errors_are_value_errors():
+    assert issubclass(fs.DepthShapeError, ValueError)
+    assert issubclass(fs.GarmentTouchesBorderError, fs.InputError)
+    assert issubclass(fs.InputError, fs.FoldsenseError)
+
+
+def test_too_few_valid_pixels():
+    depth = _table_with_box()
+    depth[:, 20:] = np.nan
+    with pytest.raises(fs.NoValidDepthError, match="only"):
+        fs.prepare_depth(depth)
+
+
+def test_bare_table_has_no_garment():
+    rng = np.random.default_rng(0)
+    depth = SensorModel().apply(_flat_table(4.0).astype(np.float64), rng)
+    with pytest.raises(fs.NoGarmentError, match="no garment"):
+        fs.prepare_depth(depth)
+
+
+def test_garment_cut_by_the_image_border():
+    depth = _table_with_box(0.01, box=(0, 150, 300, 330))
+    with pytest.raises(fs.GarmentTouchesBorderError, match="border"):
+        fs.prepare_depth(depth)
+
+
+def test_garment_cut_by_the_dead_band():
+    depth = _table_with_box(0.01, box=(20, 150, 300, 330))
+    depth[:, :25] = np.nan  # a dead band that reaches into the garment
+    with pytest.raises(fs.GarmentTouchesBorderError, match="dead band"):
+        fs.prepare_depth(depth)
+
+
+def test_bad_depth_scale():
+    with pytest.raises(fs.DepthValueError, match="depth_scale"):
+        fs.as_depth_metres(np.ones((48, 64), np.uint16), depth_scale=0)
+
+
+# --- files -----------------------------------------------------------------------------------
+
+
+def test_npy_round_trip_metres_and_millimetres(tmp_path):
+    depth = _table_with_box()
+    np.save(tmp_path / "m.npy", depth)
+    np.testing.assert_array_equal(fs.load_depth(tmp_path / "m.npy"), depth)
+    mm = np.round(depth * 1000).astype(np.uint16)
+    np.save(tmp_path / "mm.npy", mm)
+    np.testing.assert_allclose(fs.load_depth(tmp_path / "mm.npy"), mm / 1000.0, atol=1e-6)
+
+
+def test_npz_round_trip_and_missing_key(tmp_path):
+    depth = _table_with_box()
+    np.savez(tmp_path / "d.npz", depth=depth, other=np.zeros(3))
+    np.testing.assert_array_equal(fs.load_depth(tmp_path / "d.npz"), depth)
+    np.savez(tmp_path / "k.npz", frame=depth)
+    np.testing.assert_array_equal(fs.load_depth(tmp_path / "k.npz", key="frame"), depth)
+    with pytest.raises(fs.DepthFileError, match="no array 'depth'"):
+        fs.load_depth(tmp_path / "k.npz")
+
+
+@pytest.mark.parametrize("scale", [1000.0, DEPTH_SCALE_TUM])
+def test_png_round_trip(tmp_path, scale):
+    depth = _table_with_box()
+    raw = np.round(depth * scale).astype(np.uint16)
+    raw[5, 5] = 0
+    assert cv2.imwrite(str(tmp_path / "d.png"), raw)
+    out = fs.load_depth(tmp_path / "d.png", depth_scale=scale)
+    assert np.isnan(out[5, 5])
+    # 16-bit PNG keeps the integers exactly: the error is the rounding, half a unit
+    assert np.nanmax(np.abs(out - depth)) <= 0.5 / scale + 1e-6
+
+
+@pytest.mark.parametrize(
+    ("name", "content", "match"),
+    [
+        ("d.txt", b"1 2 3", "unknown depth file type"),
+        ("d.png", b"not a png", "not a readable PNG"),
+    ],
+)
+def test_bad_files(tmp_path, name, content, match):
+    (tmp_path / name).write_bytes(content)
+    with pytest.raises(fs.DepthFileError, match=match):
+        fs.load_depth(tmp_path / name)
+
+
+def test_missing_file_and_8_bit_png(tmp_path):
+    with pytest.raises(fs.DepthFileError, match="no depth file"):
+        fs.load_depth(tmp_path / "absent.png")
+    cv2.imwrite(str(tmp_path / "rgb.png"), np.zeros((48, 64, 3), np.uint8))
+    with pytest.raises(fs.DepthFileError, match="16-bit"):
+        fs.load_depth(tmp_path / "rgb.png")
+
+
+def test_pickled_npy_is_refused(tmp_path):
+    np.save(tmp_path / "obj.npy", np.array([{"a": 1}], dtype=object), allow_pickle=True)
+    with pytest.raises(ValueError, match="pickle"):
+        fs.load_depth(tmp_path / "obj.npy")
+
+
+# --- table plane -------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("tilt", [0.0, 3.0, 7.0, 12.0])
+@pytest.mark.parametrize("seed", [1, 2])
+def test_plane_fit_on_tilted_tables(tilt, seed):
+    config = SceneConfig(n_folds=1, tilt_max_deg=tilt + 1e-9)
+    scene = make_scene(seed, config)
+    frame = fs.prepare_depth(scene.depth)
+    # make_scene draws tilt = tilt_max * sqrt(u); compare with the scene's own truth
+    assert frame.table.tilt_deg() == pytest.approx(scene.tilt_deg, abs=0.5)
+    n_true, d_true = scene.table.normal_distance()
+    n_fit, d_fit = frame.table.normal_distance()
+    assert d_fit == pytest.approx(d_true, abs=0.005)
+    assert np.degrees(np.arccos(np.clip(n_true @ n_fit, -1, 1))) < 0.5
+
+
+def test_plane_fit_when_the_garment_covers_most_of_the_view():
+    depth = _flat_table(6.0)
+    depth[40:440, 60:580] -= 0.008  # 68 % of the image is 8 mm of cloth
+    frame = fs.prepare_depth(depth)
+    assert frame.table.tilt_deg() == pytest.approx(6.0, abs=0.05)
+    assert frame.garment_mask[40:440, 60:580].mean() > 0.99
+    assert frame.garment_mask.sum() < 1.01 * 400 * 520
+
+
+def test_inverse_depth_plane_is_exact():
+    plane = fs.TablePlane.from_normal_distance(np.array([0.1, -0.05, 1.0]), 0.85)
+    n, d = plane.normal_distance()
+    assert d == pytest.approx(0.85)
+    np.testing.assert_allclose(n, np.array([0.1, -0.05, 1.0]) / np.linalg.norm([0.1, -0.05, 1.0]))
+    depth = _table_with_box(0.012)
+    frame = fs.prepare_depth(depth)
+    # a noise-free box of 12 mm on the table: heights exact to a small fraction of a mm
+    assert np.nanmedian(frame.height[200:280, 250:400]) == pytest.approx(0.012, abs=2e-4)
+    assert np.nanmedian(np.abs(frame.height[frame.valid & ~frame.garment_mask])) < 2e-4
+
+
+def test_frame_arrays_are_read_only():
+    frame = fs.prepare_depth(_table_with_box())
+    for arr in (frame.depth, frame.height, frame.garment_mask, frame.valid):
+        with pytest.raises(ValueError):
+            arr[0, 0] = 1
+    assert "DepthFrame(640x480" in repr(frame)
+
+
+def test_garment_mask_on_synthetic_scene(scene_one_fold):
+    frame = fs.prepare_depth(scene_one_fold.depth)
+    g, m = scene_one_fold.garment_mask, frame.garment_mask
+    assert (g & m).sum() / (g | m).sum() > 0.85
+    assert frame.max_dx == pytest.approx(np.ptp(np.nonzero(g.any(axis=0))[0]) + 1, rel=0.05)
+
+
+def test_band_orientation_is_checked():
+    with pytest.raises(ValueError, match="band_orientation"):
+        fs.DepthParams(band_orientation="diagonal")
+
+
+# --- real frames -------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", REAL_FRAMES)
+def test_real_frames(real_dir, real_reference, name):
+    depth = fs.load_depth(real_dir / name)
+    frame = fs.prepare_depth(depth)
+    ref = real_reference[name]
+    core = polygon_mask(frame.shape, ref["core"])
+    hull = polygon_mask(frame.shape, ref["hull"])
+    m = frame.garment_mask
+    assert (m & core).sum() / core.sum() > 0.9  # measured 0.99 (pants), 0.96 (polo)
+    assert (m & ~hull).sum() / m.sum() < 0.05  # measured 0.03, 0.003
+    # table residual below one quantisation step of the sensor at that depth (q·z², q = 2.9e-3 /m)
+    z = float(np.nanmedian(frame.depth))
+    assert frame.noise_sigma < 2.9e-3 * z * z  # measured 2.9 mm vs 4.1 mm; 2.1 mm vs 3.2 mm
+
+
+def test_real_frame_tilts(real_dir):
+    tilts = [fs.prepare_depth(fs.load_depth(real_dir / n)).table.tilt_deg() for n in REAL_FRAMES]
+    # the pants' table slopes by ~0.5 mm per pixel (README): a tilt of about 10°; the polo's is nearly flat
+    assert tilts[0] == pytest.approx(10.4, abs=0.5)
+    assert tilts[1] == pytest.approx(1.7, abs=0.5)
