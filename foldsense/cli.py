@@ -7,8 +7,6 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
-import numpy as np
-
 from . import __version__
 from .errors import FoldsenseError
 
@@ -25,6 +23,7 @@ def write_scenes(
     noise_scale: float = 1.0,
     ideal_sensor: bool = False,
     preview: bool = False,
+    distance_range: tuple[float, float] | None = None,
 ) -> list[Path]:
     """Generate ``n`` scenes with seeds ``seed … seed + n - 1`` into ``out_dir``.
 
@@ -36,6 +35,8 @@ def write_scenes(
 
     sensor = SensorModel.ideal() if ideal_sensor else SensorModel().scaled(noise_scale)
     config = SceneConfig(n_folds=n_folds, sequential=sequential, sensor=sensor)
+    if distance_range is not None:
+        config = replace(config, distance_range=tuple(distance_range))
     out = Path(out_dir)
     written = []
     for s in range(seed, seed + n):
@@ -66,8 +67,15 @@ def build_parser() -> argparse.ArgumentParser:
     synth.add_argument("--sequential", action=argparse.BooleanOptionalAction, default=False,
                        help="with two folds, let the second flap fold over the first")
     synth.add_argument("--noise-scale", type=float, default=1.0, help="scale every sensor artefact (default 1)")
+    synth.add_argument("--distance", type=float, nargs=2, metavar=("MIN", "MAX"), default=None,
+                       help="camera-to-table distance range in metres (default 0.70 1.00)")
     synth.add_argument("--ideal-sensor", action=argparse.BooleanOptionalAction, default=False,
                        help="noise-free depth, every pixel valid")
+
+    evaluate = sub.add_parser("evaluate", help="score a stage on held-out synthetic scenes")
+    evaluate.add_argument("stage", choices=("depth",), help="which stage")
+    evaluate.add_argument("--n", type=int, default=100, help="number of held-out scenes (default 100)")
+    evaluate.add_argument("--folds", type=int, choices=(0, 1, 2), default=1)
 
     stats = sub.add_parser("sensor-stats", help="noise statistics of depth files, to compare with the sensor model")
     stats.add_argument("files", nargs="+", type=Path)
@@ -89,8 +97,13 @@ def main(argv: list[str] | None = None) -> int:
             paths = write_scenes(
                 args.out, n=args.n, seed=args.seed, n_folds=args.folds, sequential=args.sequential,
                 noise_scale=args.noise_scale, ideal_sensor=args.ideal_sensor, preview=args.preview,
+                distance_range=args.distance,
             )
             print(f"wrote {len(paths)} scene(s) to {args.out}")
+        elif args.command == "evaluate":
+            from .evaluate import evaluate_depth
+
+            print(evaluate_depth(args.n, n_folds=args.folds).markdown())
         elif args.command == "sensor-stats":
             from .depth import load_depth, prepare_depth
             from .synth import sensor_statistics
@@ -103,5 +116,3 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     return 0
 
-
-del np, replace

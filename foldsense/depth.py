@@ -10,7 +10,7 @@ coordinates, by RANSAC whose score penalises points *below* a hypothesis: nothin
 the table, so a garment that covers most of the view cannot win over the table. The fit is
 refined by least squares with an asymmetric window (the garment only ever lies above). Real
 Kinect-type frames add column banding of a few millimetres and a slightly warped table; with
-``DepthParams.remove_artefacts`` the band offsets (jumps between adjacent columns, or rows,
+``DepthParams.remove_bands`` and ``remove_warp`` the band offsets (jumps between adjacent columns, or rows,
 that run across the whole image) and a robust quadratic surface through the table pixels are
 subtracted from the height map before the garment is segmented by hysteresis thresholding at
 multiples of the measured noise.
@@ -76,8 +76,10 @@ class DepthParams:
     ransac_below_penalty : float
         Score penalty per point lying below a hypothesis by more than the threshold: nothing
         lies under the table, so the lowest well-supported plane wins.
-    remove_artefacts : bool
-        Subtract column/row banding and a quadratic table warp.
+    remove_bands : bool
+        Subtract the sensor's banding (column, or row, offsets).
+    remove_warp : bool
+        Subtract a robust quadratic table warp.
     band_orientation : {"vertical", "horizontal", "both", "none"}
         Direction of the sensor's bands ("vertical": stripes running down the image, as on the
         real Kinect-type frames), or none.
@@ -118,7 +120,8 @@ class DepthParams:
     ransac_iterations: int = 256
     ransac_threshold_m: float = 0.003
     ransac_below_penalty: float = 3.0
-    remove_artefacts: bool = True
+    remove_bands: bool = True
+    remove_warp: bool = True
     band_jump_m: float = 0.002
     band_jump_steps: float = 0.6
     quantisation_step: float = 0.0029
@@ -527,18 +530,34 @@ def prepare_depth(
     table_depth = plane.depth(metres.shape)
     height = distance * (1.0 - metres / table_depth)  # exact height above the plane along its normal
 
-    if params.remove_artefacts:
+    mask, _ = _segment(height, valid, params)
+    if params.remove_bands:
+        # band edges cross the whole image, so they show on the table above and below the
+        # garment; the garment's own edges are kept out of the estimate
+        table = valid & ~cv2.dilate(mask.astype(np.uint8), np.ones((15, 15), np.uint8)).astype(bool)
+        step = params.quantisation_step * float(np.nanmedian(metres)) ** 2
+        jump = max(params.band_jump_m, params.band_jump_steps * step)
         for axis, orientation in ((0, "vertical"), (1, "horizontal")):
             if params.band_orientation in (orientation, "both"):
-                step = params.quantisation_step * float(np.nanmedian(metres)) ** 2
-                profile = _band_profile(height, valid, axis, max(params.band_jump_m, params.band_jump_steps * step))
-                height = height - (profile[None, :] if axis == 0 else profile[:, None])
-    mask, _ = _segment(height, valid, params)
-    if params.remove_artefacts:
+                profile = _band_profile(height, table, axis, jump)
+                corrected = height - (profile[None, :] if axis == 0 else profile[:, None])
+                # Keep the correction only if it makes the table flatter (when the first mask
+                # missed the garment, its own edges can pose as band edges). Between its edges
+                # the sawtooth climbs back, so both are compared after taking out a smooth
+                # surface, as the warp removal below will.
+                before = height - _quadratic_surface(np.nan_to_num(height), table)
+                after = corrected - _quadratic_surface(np.nan_to_num(corrected), table)
+                if _robust_sigma(after[table]) < _robust_sigma(before[table]):
+                    height = corrected
+    if params.remove_warp:
+        # the first pass reuses the mask found before the bands were removed: what is left of
+        # the sawtooth between its edges is a smooth slope that would hide thin cloth
         for _ in range(2):  # the second pass sees the thin cloth the first mask missed
             table = valid & ~cv2.dilate(mask.astype(np.uint8), np.ones((9, 9), np.uint8)).astype(bool)
             height = height - _quadratic_surface(np.nan_to_num(height), table)
             mask, _ = _segment(height, valid, params)
+    elif params.remove_bands:
+        mask, _ = _segment(height, valid, params)
 
     grown = cv2.dilate(mask.astype(np.uint8), np.ones((7, 7), np.uint8)).astype(bool)
     noise = _robust_sigma(height[valid & ~grown])

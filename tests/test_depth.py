@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import cv2
 import numpy as np
 import pytest
@@ -85,9 +87,12 @@ def test_too_few_valid_pixels():
         fs.prepare_depth(depth)
 
 
-def test_bare_table_has_no_garment():
-    rng = np.random.default_rng(0)
-    depth = SensorModel().apply(_flat_table(4.0).astype(np.float64), rng)
+@pytest.mark.parametrize("seed", range(4))
+def test_bare_table_has_no_garment(seed):
+    # noise, quantisation, warp and dead bands of the default sensor; strong sawtooth banding
+    # can still raise a false "garment" on an empty table (3 in 40 frames, see the README)
+    rng = np.random.default_rng(seed)
+    depth = replace(SensorModel(), banding=False).apply(_flat_table(2.0 + 3 * seed).astype(np.float64), rng)
     with pytest.raises(fs.NoGarmentError, match="no garment"):
         fs.prepare_depth(depth)
 

@@ -311,7 +311,11 @@ def _wrinkles(foot, size: float, level: float, rng: np.random.Generator):
 
 
 def _segments(folded: FoldedGarment, surface, camera: Camera, stack_height: float):
-    """Labelled, oriented outline segments of every visible layer, in pixels."""
+    """Labelled, oriented outline segments of every visible layer, in pixels.
+
+    Each segment is projected at the foot of its step: the table for outline segments, one
+    cloth layer (``stack_height``) for a flap's edge lying on the layer below.
+    """
     covered = None
     regions: dict[int, list] = {}
     for piece in reversed(folded.pieces):  # top first
@@ -363,8 +367,10 @@ def _segments(folded: FoldedGarment, surface, camera: Camera, stack_height: floa
                             lab = Label.AXIS
                     # orient: walking p→q in the image, the higher side (own) is on the left
                     own_dir = nrm[i] if own == p_top else -nrm[i]
-                    pa, pb = camera.to_pixels(np.array([a[i], b[i]]), stack_height / 2)
-                    po = camera.to_pixels(mid[i] + 0.004 * own_dir, stack_height / 2)
+                    # at the foot of the step, where the masks put the boundary too
+                    foot = 0.0 if is_outline else stack_height
+                    pa, pb = camera.to_pixels(np.array([a[i], b[i]]), foot)
+                    po = camera.to_pixels(mid[i] + 0.004 * own_dir, foot)
                     u = po - (pa + pb) / 2
                     pq = pb - pa
                     if pq[0] * u[1] - pq[1] * u[0] > 0:
@@ -426,7 +432,8 @@ def make_scene(rng: np.random.Generator | int | None = None, /, config: SceneCon
 
     thickness = float(np.exp(rng.uniform(*np.log(cfg.thickness_range))))
     deco, deco_sources = _decorations(garment, cfg, thickness, rng)
-    bend = [rng.uniform(1.0, 2.5) * 2 * thickness for _ in folded.folds]
+    # the cloth turns round at the fold: the double layer rounds off over one or two thicknesses
+    bend = [rng.uniform(1.0, 2.0) * thickness for _ in folded.folds]
     bulge = [
         (rng.uniform(0.0, 1.2) * thickness if cfg.fold_bulge else 0.0, rng.uniform(0.01, 0.04))
         for _ in folded.folds
@@ -441,7 +448,7 @@ def make_scene(rng: np.random.Generator | int | None = None, /, config: SceneCon
     garment_mask = top >= 0
     layers = np.stack([moved == i for i in range(len(folded.folds))]) if folded.folds else np.zeros((0, *top.shape), bool)
     lower = moved == -1
-    axes = np.array([camera.to_pixels(f.axis, thickness) for f in folded.folds]).reshape(-1, 2, 2)
+    axes = np.array([camera.to_pixels(f.axis, 0.0) for f in folded.folds]).reshape(-1, 2, 2)
     segs, seg_labels, seg_layer, seg_outline = _segments(folded, surface, camera, thickness)
 
     sources = []

@@ -1,0 +1,72 @@
+"""The command line: each subcommand through ``cli.main`` and its library function."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import pytest
+
+from foldsense import cli
+from foldsense.demo import run_demo
+from foldsense.synth import load_scene
+
+
+def test_synth_writes_scenes_and_previews(tmp_path, capsys):
+    assert cli.main(["synth", "--n", "2", "--folds", "2", "--seed", "40", "--out", str(tmp_path), "--preview"]) == 0
+    assert "wrote 2 scene(s)" in capsys.readouterr().out
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert names == ["scene_s0000040.npz", "scene_s0000040.png", "scene_s0000041.npz", "scene_s0000041.png"]
+    scene = load_scene(tmp_path / "scene_s0000041.npz")
+    assert scene.n_folds == 2 and scene.seed == 41
+    assert cv2.imread(str(tmp_path / "scene_s0000040.png")).shape == (480, 1280, 3)
+
+
+def test_synth_switches_both_ways(tmp_path):
+    out = tmp_path / "a"
+    cli.main(["synth", "--n", "1", "--folds", "0", "--seed", "3", "--out", str(out), "--no-preview", "--ideal-sensor"])
+    scene = load_scene(out / "scene_s0000003.npz")
+    assert not list(out.glob("*.png"))
+    assert scene.n_folds == 0 and np.isfinite(scene.depth).all()
+    noisy = tmp_path / "b"
+    cli.main(["synth", "--n", "1", "--seed", "3", "--out", str(noisy), "--no-ideal-sensor", "--noise-scale", "2",
+              "--sequential"])
+    scene = load_scene(noisy / "scene_s0000003.npz")
+    assert scene.config.sensor.noise_sigma_m == pytest.approx(0.002) and scene.config.sequential
+
+
+def test_synth_refuses_zero_scenes(tmp_path):
+    with pytest.raises(SystemExit):
+        cli.main(["synth", "--n", "0", "--out", str(tmp_path)])
+
+
+def test_demo_writes_a_picture(tmp_path, capsys):
+    assert cli.main(["demo", "--out", str(tmp_path / "demo.png")]) == 0
+    text = capsys.readouterr().out
+    assert "garment mask IoU" in text and "fold axis" in text
+    assert cv2.imread(str(tmp_path / "demo.png")).shape == (480, 1280, 3)
+
+
+def test_run_demo_report(tmp_path):
+    report = run_demo(tmp_path / "sub" / "d.png", seed=2, n_folds=2)
+    assert report.image_path.is_file()
+    assert "2 fold axis(es)" in report.summary
+
+
+def test_sensor_stats_on_a_real_frame(real_dir, capsys):
+    assert cli.main(["sensor-stats", str(real_dir / "cloD01158.png")]) == 0
+    out = capsys.readouterr().out
+    assert "same_neighbour_fraction=0.87" in out
+
+
+def test_bad_input_exits_with_status_2(tmp_path, capsys):
+    (tmp_path / "x.txt").write_text("no depth here")
+    assert cli.main(["sensor-stats", str(tmp_path / "x.txt")]) == 2
+    assert "unknown depth file type" in capsys.readouterr().err
+
+
+def test_module_entry_point():
+    import subprocess
+    import sys
+
+    done = subprocess.run([sys.executable, "-m", "foldsense", "--version"], capture_output=True, text=True, check=True)
+    assert done.stdout.startswith("foldsense ")
