@@ -109,7 +109,9 @@ class DepthParams:
     min_high_m, min_low_m : float
         Floors of the two thresholds (metres), for noise-free input.
     min_garment_area_px : int
-        A region smaller than this is not a garment.
+        A region smaller than this is not a garment: the smallest garment the generator draws
+        (0.25 m, folded twice) covers ~2,200 px at 1.3 m, while pure sensor noise raises
+        blobs of up to ~950 px on an empty table.
     max_border_contact : float
         Fraction of the garment's outline allowed to run along the image border or the
         sensor's dead band; more means the outline is cut (:class:`GarmentTouchesBorderError`).
@@ -133,7 +135,7 @@ class DepthParams:
     edge_fraction: float = 0.5
     min_high_m: float = 0.002
     min_low_m: float = 0.0008
-    min_garment_area_px: int = 400
+    min_garment_area_px: int = 1500
     max_border_contact: float = 0.05
 
     def __post_init__(self) -> None:
