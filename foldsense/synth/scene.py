@@ -460,8 +460,11 @@ def make_scene(rng: np.random.Generator | int | None = None, /, config: SceneCon
             for g in getattr(moved_geom, "geoms", [moved_geom]):
                 if g.geom_type == "LineString" and not g.is_empty:
                     sources.append(NoiseSource(kind_s, readonly(camera.to_pixels(np.asarray(g.coords), thickness))))
-    for pts, _, _ in ridges:
-        sources.append(NoiseSource("wrinkle", readonly(camera.to_pixels(pts, thickness))))
+    for pts, _, _ in ridges:  # a ridge shows only where there is cloth
+        clipped = LineString(pts).intersection(foot)
+        for g in getattr(clipped, "geoms", [clipped]):
+            if g.geom_type == "LineString" and not g.is_empty:
+                sources.append(NoiseSource("wrinkle", readonly(camera.to_pixels(np.asarray(g.coords), thickness))))
     for centre, _, _ in bumps:
         sources.append(NoiseSource("bump", readonly(camera.to_pixels(centre[None, :], thickness))))
 
