@@ -445,7 +445,8 @@ def _segment(height: np.ndarray, valid: np.ndarray, params: DepthParams) -> tupl
     mask = _fill_holes(mask)
     # a one-pixel opening removes spurs that speckle attaches to the outline
     mask = cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8)).astype(bool)
-    return _largest_seeded(mask, mask), sigma
+    mask = _largest_seeded(mask, mask)
+    return (np.zeros_like(valid) if mask is None else mask), sigma
 
 
 def _largest_seeded(region: np.ndarray, seeds: np.ndarray) -> np.ndarray | None:

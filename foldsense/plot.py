@@ -10,9 +10,9 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from .types import Label, TablePlane
+from .types import Label
 
-__all__ = ["depth_colours", "height_colours", "draw_truth", "scene_preview", "side_by_side", "write_png"]
+__all__ = ["depth_colours", "height_colours", "draw_truth", "scene_height", "scene_preview", "side_by_side", "write_png"]
 
 _LABEL_BGR = {Label.AXIS: (0, 0, 255), Label.UPPER: (0, 220, 0), Label.LOWER: (255, 160, 0), Label.NOISE: (160, 160, 160)}
 
@@ -96,5 +96,3 @@ def write_png(path: str | Path, image: np.ndarray) -> Path:
         raise OSError(f"could not write {path}")
     return path
 
-
-del TablePlane

@@ -204,7 +204,6 @@ def sample_fold(
     flap fully visible); earlier axes must stay where they are in either case.
     """
     foot = garment.footprint
-    centre = np.array(foot.centroid.coords[0])
     radius = float(np.sqrt(foot.area / np.pi))
     for _ in range(tries):
         angle = rng.uniform(0.0, 2.0 * np.pi)

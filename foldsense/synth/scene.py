@@ -18,7 +18,7 @@ from shapely.geometry import LineString, Point, Polygon
 from shapely.ops import unary_union
 
 from ..types import KINECT, Intrinsics, Label, TablePlane, readonly
-from .folding import FoldedGarment, flat, sample_fold
+from .folding import FoldedGarment, Piece, flat, sample_fold
 from .garments import GARMENT_TYPES, GarmentShape, make_garment
 from .render import Camera, Decorations, rasterise_surface, render_depth
 from .sensor import SensorModel
@@ -425,10 +425,8 @@ def make_scene(rng: np.random.Generator | int | None = None, /, config: SceneCon
     if scale != 1.0:  # the placement shrank the configuration: shrink the flat garment alike
         garment = GarmentShape(garment.kind, affinity.scale(garment.outline, scale, scale, origin=(0, 0)),
                                None if garment.trim is None else affinity.scale(garment.trim, scale, scale, origin=(0, 0)))
-        folded = FoldedGarment(
-            tuple(type(p)(p.shape, p.transform @ np.diag([1 / scale, 1 / scale, 1.0]), p.moved_by) for p in folded.pieces),
-            folded.folds,
-        )
+        unscale = np.diag([1 / scale, 1 / scale, 1.0])
+        folded = FoldedGarment(tuple(Piece(p.shape, p.transform @ unscale, p.moved_by) for p in folded.pieces), folded.folds)
 
     thickness = float(np.exp(rng.uniform(*np.log(cfg.thickness_range))))
     deco, deco_sources = _decorations(garment, cfg, thickness, rng)
