@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from . import errors
 from .depth import DepthParams, as_depth_metres, fit_table_plane, load_depth, prepare_depth
+from .edges import EdgeParams, Edges, detect_edges
 from .errors import *  # noqa: F403
 from .types import KINECT, DepthFrame, Intrinsics, Label, TablePlane
 
@@ -25,5 +26,8 @@ __all__ = [
     "load_depth",
     "fit_table_plane",
     "prepare_depth",
+    "EdgeParams",
+    "Edges",
+    "detect_edges",
     *errors.__all__,
 ]

@@ -1,0 +1,326 @@
+"""Stage 2: depth → oriented edges.
+
+The paper's preprocessing: a bilateral filter on the height map, Canny, DBSCAN clustering of the
+edge pixels, Douglas–Peucker line simplification, and short segments dropped. Each segment is then
+oriented by its two side heights so that, walking p → q, the higher (nearer) side is on the left as
+the image is displayed — ``pq/|pq| = û × ẑ`` with û pointing from the far side to the near side and
+ẑ the table normal towards the camera, which in image coordinates (y down) is ``pq = (-u_y, u_x)``.
+
+Side heights are the mean height above the table of two rectangles along the segment, one on each
+side (the segment's length × ``side_width_px``, the paper's 10 px); the primed heights set the
+table's pixels to zero (the paper's D'), and a segment whose lower side is mostly table is an
+*outline* edge.
+
+DBSCAN on a pixel grid with ε = 1.5 px and ``min_samples = 2`` is exactly "8-connected components
+of at least two pixels": every pixel with a neighbour is a core point and its ε-neighbourhood is
+its 8-neighbourhood. It is computed that way (``cv2.connectedComponents``) because it is two
+orders of magnitude faster than a generic DBSCAN on the same points; a test checks the two agree.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+
+from .types import DepthFrame, readonly
+
+__all__ = ["EdgeParams", "Edges", "detect_edges", "cluster_edge_pixels", "side_heights"]
+
+
+@dataclass(frozen=True, slots=True)
+class EdgeParams:
+    """Knobs of the edge stage. Heights in metres, lengths in pixels unless ``*_frac``.
+
+    Attributes
+    ----------
+    bilateral_diameter_px, bilateral_sigma_space_px : float
+        Bilateral filter neighbourhood (pixels).
+    bilateral_sigma_height_m : float
+        Bilateral filter range sigma (metres of height): steps much larger than this are kept.
+    canny_low_m_per_px, canny_high_m_per_px : float
+        Canny hysteresis thresholds on the height gradient (metres per pixel).
+    search_margin_px : int
+        Edges are looked for inside the garment mask grown by this many pixels; the table's
+        banding and speckle elsewhere never reach the junction stage.
+    dbscan_eps_px : float
+        DBSCAN radius on the pixel grid; 1.5 px is the 8-neighbourhood (see the module notes).
+    dbscan_min_samples : int
+        DBSCAN core-point count (including the point).
+    min_cluster_px : int
+        Clusters with fewer edge pixels are noise.
+    dp_epsilon_frac, dp_epsilon_min_px : float
+        Douglas–Peucker tolerance: this fraction of the garment's horizontal extent ``max_dx``,
+        but at least ``dp_epsilon_min_px``.
+    min_length_frac, min_length_px : float
+        The paper's l_min: shorter segments are dropped (fraction of ``max_dx``, floor in px).
+    side_width_px : float
+        Width w of each side rectangle (the paper's 10 px).
+    side_gap_px : float
+        Gap between the segment and its side rectangles, past the blur of the step.
+    outline_table_fraction : float
+        A segment is an outline edge when at least this fraction of its lower side is table.
+    """
+
+    bilateral_diameter_px: int = 7
+    bilateral_sigma_height_m: float = 0.003
+    bilateral_sigma_space_px: float = 3.0
+    canny_low_m_per_px: float = 0.0006
+    canny_high_m_per_px: float = 0.0012
+    search_margin_px: int = 6
+    dbscan_eps_px: float = 1.5
+    dbscan_min_samples: int = 2
+    min_cluster_px: int = 8
+    dp_epsilon_frac: float = 0.008
+    dp_epsilon_min_px: float = 2.0
+    min_length_frac: float = 0.03
+    min_length_px: float = 8.0
+    side_width_px: float = 10.0
+    side_gap_px: float = 2.0
+    outline_table_fraction: float = 0.5
+
+    def __post_init__(self) -> None:
+        if not 1.0 <= self.dbscan_eps_px < 2.0:
+            raise ValueError(
+                f"dbscan_eps_px must be in [1, 2) (the 8-neighbourhood of the pixel grid), got {self.dbscan_eps_px}"
+            )
+        if self.canny_low_m_per_px > self.canny_high_m_per_px:
+            raise ValueError("canny_low_m_per_px must not exceed canny_high_m_per_px")
+
+
+@dataclass(frozen=True, slots=True)
+class Edges:
+    """Oriented edge segments of one frame.
+
+    Attributes
+    ----------
+    segments : (N, 2, 2) float64
+        Segment ends ((x_p, y_p), (x_q, y_q)) in pixels, oriented so that the higher side is on
+        the left of p → q as displayed.
+    near_height, far_height : (N,) float64
+        Mean height above the table (metres) of the higher and the lower side rectangle.
+    near_height_masked, far_height_masked : (N,) float64
+        The same with table pixels counted as 0 (the paper's primed depths).
+    outline : (N,) bool
+        The lower side is table: an edge of the garment's outline.
+    cluster : (N,) int64
+        The edge-pixel cluster (one Canny curve) each segment was simplified from; consecutive
+        segments of a cluster share an end.
+    max_dx : float
+        The garment's horizontal extent (pixels), the scale of the relative thresholds.
+    params : EdgeParams
+    """
+
+    segments: np.ndarray
+    near_height: np.ndarray
+    far_height: np.ndarray
+    near_height_masked: np.ndarray
+    far_height_masked: np.ndarray
+    outline: np.ndarray
+    cluster: np.ndarray
+    max_dx: float
+    params: EdgeParams = field(default_factory=EdgeParams)
+
+    def __len__(self) -> int:
+        return int(self.segments.shape[0])
+
+    @property
+    def step(self) -> np.ndarray:
+        """Height difference across each edge (metres, ≥ 0)."""
+        return self.near_height - self.far_height
+
+    @property
+    def length(self) -> np.ndarray:
+        """Segment lengths (pixels)."""
+        d = self.segments[:, 1] - self.segments[:, 0]
+        return np.hypot(d[:, 0], d[:, 1])
+
+    def __repr__(self) -> str:
+        return f"Edges(n={len(self)}, outline={int(self.outline.sum())}, max_dx={self.max_dx:.0f} px)"
+
+
+def cluster_edge_pixels(edge_mask: np.ndarray, eps_px: float = 1.5, min_samples: int = 2) -> np.ndarray:
+    """DBSCAN of the edge pixels of a binary image on its pixel grid.
+
+    Parameters
+    ----------
+    edge_mask : (H, W) bool or uint8
+        Edge pixels.
+    eps_px : float
+        DBSCAN radius, in [1, 2): the 8-neighbourhood.
+    min_samples : int
+        Points (including itself) a core point needs within ``eps_px``.
+
+    Returns
+    -------
+    (H, W) int32
+        Cluster label per pixel: -1 for non-edge and noise pixels, 0… for clusters.
+    """
+    mask = (np.asarray(edge_mask) > 0).astype(np.uint8)
+    if eps_px < np.sqrt(2.0):  # 4-neighbourhood
+        connectivity, kernel = 4, np.array([[0, 1, 0], [1, 1, 1], [0, 1, 0]], np.float32)
+    else:
+        connectivity, kernel = 8, np.ones((3, 3), np.float32)
+    neighbours = cv2.filter2D(mask.astype(np.float32), -1, kernel, borderType=cv2.BORDER_CONSTANT)
+    core = (mask > 0) & (neighbours >= min_samples - 0.5)
+    _, core_labels = cv2.connectedComponents(core.astype(np.uint8), connectivity=connectivity)
+    labels = core_labels.astype(np.int32) - 1  # -1 where not core
+    # border points join the cluster of a core point within eps (the first such, as DBSCAN does)
+    border = (mask > 0) & ~core
+    if border.any():
+        padded = np.pad(labels, 1, constant_values=-1)
+        ys, xs = np.nonzero(border)
+        offsets = [(dy, dx) for dy in (-1, 0, 1) for dx in (-1, 0, 1) if kernel[dy + 1, dx + 1] and (dy or dx)]
+        for dy, dx in offsets:
+            cand = padded[ys + 1 + dy, xs + 1 + dx]
+            take = (labels[ys, xs] < 0) & (cand >= 0)
+            labels[ys[take], xs[take]] = cand[take]
+    return labels
+
+
+def _segments_from_clusters(labels: np.ndarray, epsilon: float, min_cluster_px: int) -> tuple[np.ndarray, np.ndarray]:
+    """Douglas–Peucker polylines of every cluster, as (M, 2, 2) segments and their cluster ids."""
+    counts = np.bincount(labels[labels >= 0].ravel())
+    keep = np.flatnonzero(counts >= min_cluster_px)
+    mask = np.isin(labels, keep).astype(np.uint8)
+    contours, _ = cv2.findContours(mask, cv2.RETR_LIST, cv2.CHAIN_APPROX_NONE)
+    segs, ids = [], []
+    for contour in contours:
+        if len(contour) < 4:
+            continue
+        x0, y0 = contour[0, 0]
+        poly = cv2.approxPolyDP(contour, epsilon, closed=True)[:, 0, :].astype(np.float64)
+        if len(poly) < 2:
+            continue
+        ends = np.stack([poly, np.roll(poly, -1, axis=0)], axis=1)
+        segs.append(ends)
+        ids.append(np.full(len(ends), labels[y0, x0]))
+    if not segs:
+        return np.zeros((0, 2, 2)), np.zeros(0, np.int64)
+    return np.concatenate(segs), np.concatenate(ids).astype(np.int64)
+
+
+def _drop_duplicates(segs: np.ndarray, ids: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """Remove segments lying along a longer one (a thin curve's contour runs out and back)."""
+    n = len(segs)
+    if n < 2:
+        return segs, ids
+    length = np.hypot(*(segs[:, 1] - segs[:, 0]).T)
+    probes = np.stack([segs[:, 0], 0.5 * (segs[:, 0] + segs[:, 1]), segs[:, 1]], axis=1)  # (n, 3, 2)
+    a, b = segs[:, 0], segs[:, 1]
+    ab = b - a
+    # distance of every probe of segment j to segment i: (i, j, 3)
+    ap = probes[None, :, :, :] - a[:, None, None, :]
+    t = np.clip((ap * ab[:, None, None, :]).sum(-1) / np.maximum((ab * ab).sum(-1), 1e-9)[:, None, None], 0.0, 1.0)
+    closest = a[:, None, None, :] + t[..., None] * ab[:, None, None, :]
+    dist = np.hypot(*(probes[None] - closest).transpose(3, 0, 1, 2))
+    covered = (dist <= tol).all(axis=2)  # covered[i, j]: j lies along i
+    np.fill_diagonal(covered, False)
+    longer = (length[:, None] > length[None, :]) | (
+        (length[:, None] == length[None, :]) & (np.arange(n)[:, None] < np.arange(n)[None, :])
+    )
+    drop = (covered & longer).any(axis=0)
+    return segs[~drop], ids[~drop]
+
+
+def side_heights(height: np.ndarray, segments: np.ndarray, width_px: float, gap_px: float, samples: int = 12) -> tuple[np.ndarray, np.ndarray]:
+    """Mean of ``height`` in the rectangles left and right of each segment (as displayed).
+
+    Parameters
+    ----------
+    height : (H, W) float
+        Height above the table (metres); NaN pixels are skipped.
+    segments : (N, 2, 2) float
+        Segment ends in pixels.
+    width_px, gap_px : float
+        Rectangle width, and its distance from the segment.
+    samples : int
+        Sample points along the segment per rectangle row.
+
+    Returns
+    -------
+    left, right : (N,) float
+        Mean heights (NaN if a rectangle has no valid pixel).
+    """
+    n = len(segments)
+    if n == 0:
+        return np.zeros(0), np.zeros(0)
+    p, q = segments[:, 0], segments[:, 1]
+    d = q - p
+    length = np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-9)
+    left = np.stack([d[:, 1], -d[:, 0]], axis=1) / length[:, None]
+    t = (np.arange(samples) + 0.5) / samples
+    rows = max(2, int(round(width_px / 2)))
+    s = gap_px + (np.arange(rows) + 0.5) / rows * width_px
+    along = p[:, None, :] + t[None, :, None] * d[:, None, :]  # (N, T, 2)
+    h, w = height.shape
+    out = []
+    for sign in (1.0, -1.0):
+        pts = along[:, :, None, :] + sign * s[None, None, :, None] * left[:, None, None, :]  # (N, T, R, 2)
+        xi = np.clip(np.round(pts[..., 0]).astype(int), 0, w - 1)
+        yi = np.clip(np.round(pts[..., 1]).astype(int), 0, h - 1)
+        vals = height[yi, xi].reshape(n, -1)
+        with np.errstate(invalid="ignore"):
+            out.append(np.nanmean(np.where(np.isfinite(vals), vals, np.nan), axis=1) if np.isfinite(vals).any() else np.full(n, np.nan))
+    return out[0], out[1]
+
+
+def detect_edges(frame: DepthFrame, /, params: EdgeParams = EdgeParams()) -> Edges:
+    """Oriented edge segments of a prepared depth frame.
+
+    Parameters
+    ----------
+    frame : DepthFrame
+        The output of :func:`foldsense.prepare_depth`.
+    params : EdgeParams
+
+    Returns
+    -------
+    Edges
+        Possibly empty (a garment with no visible depth edge).
+    """
+    height = np.where(frame.valid, frame.height, 0.0).astype(np.float32)
+    smooth = cv2.bilateralFilter(height, params.bilateral_diameter_px, params.bilateral_sigma_height_m, params.bilateral_sigma_space_px)
+    # Canny on the height gradient in 16-bit fixed point (0.01 mm per pixel per unit; a 3×3
+    # Sobel reads 8× the gradient), so its thresholds are physical
+    scale = 1e5 / 8.0
+    dx = cv2.Sobel(smooth, cv2.CV_32F, 1, 0, ksize=3) * scale
+    dy = cv2.Sobel(smooth, cv2.CV_32F, 0, 1, ksize=3) * scale
+    lim = np.iinfo(np.int16).max
+    edges = cv2.Canny(
+        np.clip(dx, -lim, lim).astype(np.int16), np.clip(dy, -lim, lim).astype(np.int16),
+        params.canny_low_m_per_px * 1e5, params.canny_high_m_per_px * 1e5, L2gradient=True,
+    )
+    grown = cv2.dilate(frame.garment_mask.astype(np.uint8), np.ones((2 * params.search_margin_px + 1,) * 2, np.uint8))
+    edges[grown == 0] = 0
+
+    max_dx = frame.max_dx
+    labels = cluster_edge_pixels(edges, params.dbscan_eps_px, params.dbscan_min_samples)
+    epsilon = max(params.dp_epsilon_min_px, params.dp_epsilon_frac * max_dx)
+    segs, ids = _segments_from_clusters(labels, epsilon, params.min_cluster_px)
+    segs, ids = _drop_duplicates(segs, ids, tol=epsilon + 1.0)
+    lengths = np.hypot(*(segs[:, 1] - segs[:, 0]).T) if len(segs) else np.zeros(0)
+    keep = lengths >= max(params.min_length_px, params.min_length_frac * max_dx)
+    segs, ids = segs[keep], ids[keep]
+
+    left, right = side_heights(frame.height, segs, params.side_width_px, params.side_gap_px)
+    flip = np.nan_to_num(left, nan=-np.inf) < np.nan_to_num(right, nan=-np.inf)
+    segs[flip] = segs[flip][:, ::-1]
+    near = np.where(flip, right, left)
+    far = np.where(flip, left, right)
+    masked = np.where(frame.garment_mask & frame.valid, frame.height, 0.0)
+    near_m, far_m = side_heights(masked, segs, params.side_width_px, params.side_gap_px)
+    on_garment = side_heights(frame.garment_mask.astype(np.float64), segs, params.side_width_px, params.side_gap_px)[1]
+    outline = on_garment <= 1.0 - params.outline_table_fraction
+    return Edges(
+        segments=readonly(segs),
+        near_height=readonly(near),
+        far_height=readonly(far),
+        near_height_masked=readonly(near_m),
+        far_height_masked=readonly(far_m),
+        outline=readonly(outline),
+        cluster=readonly(ids),
+        max_dx=max_dx,
+        params=params,
+    )
