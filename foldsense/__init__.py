@@ -9,6 +9,7 @@ from __future__ import annotations
 from . import errors
 from .depth import DepthParams, as_depth_metres, fit_table_plane, load_depth, prepare_depth
 from .edges import EdgeParams, Edges, detect_edges
+from .junctions import FEATURE_NAMES, JunctionParams, Junctions, find_junctions
 from .errors import *  # noqa: F403
 from .types import KINECT, DepthFrame, Intrinsics, Label, TablePlane
 
@@ -29,5 +30,9 @@ __all__ = [
     "EdgeParams",
     "Edges",
     "detect_edges",
+    "FEATURE_NAMES",
+    "JunctionParams",
+    "Junctions",
+    "find_junctions",
     *errors.__all__,
 ]
