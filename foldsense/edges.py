@@ -261,8 +261,10 @@ def side_heights(height: np.ndarray, segments: np.ndarray, width_px: float, gap_
         xi = np.clip(np.round(pts[..., 0]).astype(int), 0, w - 1)
         yi = np.clip(np.round(pts[..., 1]).astype(int), 0, h - 1)
         vals = height[yi, xi].reshape(n, -1)
-        with np.errstate(invalid="ignore"):
-            out.append(np.nanmean(np.where(np.isfinite(vals), vals, np.nan), axis=1) if np.isfinite(vals).any() else np.full(n, np.nan))
+        good = np.isfinite(vals)
+        count = good.sum(axis=1)
+        total = np.where(good, vals, 0.0).sum(axis=1)
+        out.append(np.where(count > 0, total / np.maximum(count, 1), np.nan))
     return out[0], out[1]
 
 

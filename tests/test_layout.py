@@ -13,7 +13,7 @@ PKG = Path(foldsense.__file__).resolve().parent
 
 # the pipeline, upstream first; a stage may import only stages before it, plus types and errors
 PIPELINE = ["depth", "edges", "junctions", "dictionary", "axis", "graph", "search", "layers", "analysis", "pipeline"]
-BESIDE = {"synth", "evaluate", "plot", "cli", "demo"}
+BESIDE = {"synth", "evaluate", "plot", "cli", "demo", "truth", "training"}
 
 
 def _imports(path: Path) -> set[str]:
