@@ -35,6 +35,10 @@ class EdgeParams:
 
     Attributes
     ----------
+    presmooth_sigma_px : float
+        Gaussian smoothing before the bilateral filter (pixels, 0 = none). A tilted table's
+        quantisation steps are a sawtooth of period P along its slope; a Gaussian of sigma
+        ≈ P/3 all but removes it while a single cloth step stays a step.
     bilateral_diameter_px, bilateral_sigma_space_px : float
         Bilateral filter neighbourhood (pixels).
     bilateral_sigma_height_m : float
@@ -63,11 +67,12 @@ class EdgeParams:
         A segment is an outline edge when at least this fraction of its lower side is table.
     """
 
+    presmooth_sigma_px: float = 3.0
     bilateral_diameter_px: int = 7
     bilateral_sigma_height_m: float = 0.003
-    bilateral_sigma_space_px: float = 3.0
-    canny_low_m_per_px: float = 0.0006
-    canny_high_m_per_px: float = 0.0012
+    bilateral_sigma_space_px: float = 1.5
+    canny_low_m_per_px: float = 0.0003
+    canny_high_m_per_px: float = 0.0006
     search_margin_px: int = 6
     dbscan_eps_px: float = 1.5
     dbscan_min_samples: int = 2
@@ -283,6 +288,8 @@ def detect_edges(frame: DepthFrame, /, params: EdgeParams = EdgeParams()) -> Edg
         Possibly empty (a garment with no visible depth edge).
     """
     height = np.where(frame.valid, frame.height, 0.0).astype(np.float32)
+    if params.presmooth_sigma_px > 0:
+        height = cv2.GaussianBlur(height, (0, 0), params.presmooth_sigma_px)
     smooth = cv2.bilateralFilter(height, params.bilateral_diameter_px, params.bilateral_sigma_height_m, params.bilateral_sigma_space_px)
     # Canny on the height gradient in 16-bit fixed point (0.01 mm per pixel per unit; a 3×3
     # Sobel reads 8× the gradient), so its thresholds are physical
