@@ -16,10 +16,9 @@ import time
 import numpy as np
 from sklearn.ensemble import RandomForestClassifier
 
-import foldsense as fs
 from foldsense.dictionary import JUNCTION_CLASSES, decode_label, same_layer_positions
 from foldsense.synth import make_scene
-from foldsense.truth import junction_classes, match_edges
+from foldsense.truth import label_scene
 
 
 def main() -> None:
@@ -30,17 +29,12 @@ def main() -> None:
     xs, ys, seeds = [], [], []
     t0 = time.perf_counter()
     for seed in range(args.scenes):
-        scene = make_scene(seed, n_folds=1 + seed % 2)
-        try:
-            frame = fs.prepare_depth(scene.depth)
-        except fs.FoldsenseError:
+        labelled = label_scene(make_scene(seed, n_folds=1 + seed % 2))
+        if labelled is None:
             continue
-        edges = fs.detect_edges(frame)
-        junctions = fs.find_junctions(edges)
-        _, targets = junction_classes(junctions, edges, match_edges(edges, scene))
-        xs.append(junctions.features.reshape(-1, 10))
-        ys.append(targets.reshape(-1))
-        seeds.append(np.full(targets.size, seed))
+        xs.append(labelled.junctions.features.reshape(-1, 10))
+        ys.append(labelled.targets.reshape(-1))
+        seeds.append(np.full(labelled.targets.size, seed))
     x, y, s = np.nan_to_num(np.concatenate(xs)), np.concatenate(ys), np.concatenate(seeds)
     print(f"{len(y)} orderings from {args.scenes} scenes in {time.perf_counter() - t0:.0f} s")
     train = s < int(0.75 * args.scenes)

@@ -12,13 +12,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .depth import prepare_depth
 from .dictionary import JUNCTION_CLASSES, ordering_label
-from .edges import Edges
-from .junctions import Junctions
+from .edges import EdgeParams, Edges, detect_edges
+from .errors import FoldsenseError
+from .junctions import JunctionParams, Junctions, find_junctions
 from .synth import Scene
 from .types import Label
 
-__all__ = ["EdgeTruth", "match_edges", "junction_classes"]
+__all__ = ["EdgeTruth", "LabelledScene", "match_edges", "junction_classes", "label_scene"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -134,3 +136,42 @@ def junction_classes(junctions: Junctions, edges: Edges, truth: EdgeTruth, *, st
             break
     rotation = (np.arange(3)[None, :] - canon[:, None]) % 3
     return class_id, ordering_label(np.repeat(class_id[:, None], 3, axis=1), rotation)
+
+
+@dataclass(frozen=True, slots=True)
+class LabelledScene:
+    """A scene run through the low-level stages, with the truth of what they found.
+
+    Attributes
+    ----------
+    scene : Scene
+    edges : Edges
+    junctions : Junctions
+    edge_truth : EdgeTruth
+    class_id : (T,) int64
+        Dictionary class of each triad.
+    targets : (T, 3) int64
+        Forest target of each ordering.
+    """
+
+    scene: Scene
+    edges: Edges
+    junctions: Junctions
+    edge_truth: EdgeTruth
+    class_id: np.ndarray
+    targets: np.ndarray
+
+
+def label_scene(
+    scene: Scene, *, edge_params: EdgeParams = EdgeParams(), junction_params: JunctionParams = JunctionParams()
+) -> LabelledScene | None:
+    """Run depth → edges → junctions on a scene and label the result; None if the depth stage refuses it."""
+    try:
+        frame = prepare_depth(scene.depth, intrinsics=scene.intrinsics)
+    except FoldsenseError:
+        return None
+    edges = detect_edges(frame, edge_params)
+    junctions = find_junctions(edges, junction_params)
+    truth = match_edges(edges, scene)
+    class_id, targets = junction_classes(junctions, edges, truth)
+    return LabelledScene(scene, edges, junctions, truth, class_id, targets)

@@ -10,7 +10,7 @@ from foldsense.dictionary import JUNCTION_CLASSES, N_LABELS, decode_label, order
 from foldsense.edges import Edges
 from foldsense.junctions import find_junctions
 from foldsense.synth import SensorModel, make_scene
-from foldsense.truth import EdgeTruth, junction_classes, match_edges
+from foldsense.truth import EdgeTruth, junction_classes, label_scene, match_edges
 from foldsense.types import Label
 
 
@@ -89,14 +89,11 @@ def test_junction_classes_on_constructed_labels():
 def test_classes_found_on_synthetic_scenes():
     found = set()
     for seed in range(8):
-        scene = make_scene(seed, n_folds=1 + seed % 2)
-        try:
-            frame = fs.prepare_depth(scene.depth)
-        except fs.FoldsenseError:
+        labelled = label_scene(make_scene(seed, n_folds=1 + seed % 2))
+        if labelled is None:
             continue
-        edges = fs.detect_edges(frame)
-        junctions = find_junctions(edges)
-        class_id, targets = junction_classes(junctions, edges, match_edges(edges, scene))
-        assert targets.shape == (len(junctions.triads), 3) and (targets < N_LABELS).all()
-        found |= {JUNCTION_CLASSES[c] for c in class_id}
+        n_triads = len(labelled.junctions.triads)
+        assert labelled.targets.shape == (n_triads, 3) and (labelled.targets < N_LABELS).all()
+        assert len(labelled.edge_truth.label) == len(labelled.edges)
+        found |= {JUNCTION_CLASSES[c] for c in labelled.class_id}
     assert {"none", "L+noise", "I+noise"} <= found and ({"arrow-1", "arrow-2"} & found)
