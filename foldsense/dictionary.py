@@ -34,9 +34,25 @@ forest: they are told apart by their angle.
 
 from __future__ import annotations
 
+import hashlib
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
 import numpy as np
 
-__all__ = ["JUNCTION_CLASSES", "N_LABELS", "ordering_label", "decode_label", "same_layer_positions"]
+from .errors import ModelError
+from .junctions import FEATURE_NAMES
+
+__all__ = [
+    "JUNCTION_CLASSES",
+    "N_LABELS",
+    "MODEL_FORMAT_VERSION",
+    "PackedForest",
+    "ordering_label",
+    "decode_label",
+    "same_layer_positions",
+]
 
 JUNCTION_CLASSES = ("none", "arrow-1", "arrow-2", "T-1", "T-2", "L+noise", "I+noise")
 """The triad classes; index 0 is "none"."""
@@ -85,3 +101,161 @@ def same_layer_positions(label: np.ndarray) -> np.ndarray:
         # the ordering's initial edge sits at canonical position r; canonical p is ordering (p - r)
         out[sel] = (canon[None, :] - np.atleast_1d(rotation)[sel, None]) % 3
     return np.sort(out, axis=1)
+
+
+# --- the forest, as plain arrays ------------------------------------------------------------------
+
+MODEL_FORMAT_VERSION = 1
+"""Version of the model file layout; a file of another version is refused."""
+
+_ARRAYS = ("feature", "threshold", "left", "right", "roots", "leaf_index", "leaf_value", "classes")
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class PackedForest:
+    """A fitted random forest as flat arrays: safe to store, fast to evaluate on small batches.
+
+    Every tree's nodes are concatenated; ``feature[i] < 0`` marks a leaf. Evaluating walks all
+    trees for all samples at once, one level per step, so a batch of a few hundred orderings takes
+    a fraction of a millisecond per tree level instead of scikit-learn's per-tree overhead.
+
+    Attributes
+    ----------
+    feature : (M,) int16
+        Split feature of each node, -1 at leaves.
+    threshold : (M,) float64
+        Split threshold: go left when ``x[feature] <= threshold``.
+    left, right : (M,) int32
+        Children (global node indices).
+    roots : (n_trees,) int32
+        Root node of each tree.
+    leaf_index : (M,) int32
+        Row of ``leaf_value`` for leaves, -1 elsewhere.
+    leaf_value : (L, n_labels) float32
+        Class distribution at each leaf (rows sum to 1), over all :data:`N_LABELS` targets.
+    classes : (n_labels,) int64
+        The targets, ``0 … N_LABELS - 1``.
+    metadata : dict
+        Training configuration, library versions and figures; stored as JSON.
+    """
+
+    feature: np.ndarray
+    threshold: np.ndarray
+    left: np.ndarray
+    right: np.ndarray
+    roots: np.ndarray
+    leaf_index: np.ndarray
+    leaf_value: np.ndarray
+    classes: np.ndarray
+    metadata: dict = field(default_factory=dict)
+
+    @classmethod
+    def from_sklearn(cls, forest, metadata: dict | None = None, n_labels: int = N_LABELS) -> "PackedForest":
+        """Pack a fitted ``sklearn.ensemble.RandomForestClassifier`` whose classes are targets 0…n_labels-1."""
+        known = np.asarray(forest.classes_, dtype=np.int64)
+        if known.min() < 0 or known.max() >= n_labels:
+            raise ModelError(f"the forest's classes {known.tolist()} are not dictionary targets 0..{n_labels - 1}")
+        feats, thrs, lefts, rights, roots, leaf_idx, leaf_vals = [], [], [], [], [], [], []
+        offset = 0
+        n_leaves = 0
+        for est in forest.estimators_:
+            tree = est.tree_
+            n = tree.node_count
+            is_leaf = tree.children_left < 0
+            feats.append(np.where(is_leaf, -1, tree.feature).astype(np.int16))
+            thrs.append(tree.threshold.astype(np.float64))
+            lefts.append(np.where(is_leaf, -1, tree.children_left + offset).astype(np.int32))
+            rights.append(np.where(is_leaf, -1, tree.children_right + offset).astype(np.int32))
+            roots.append(offset)
+            li = np.full(n, -1, np.int32)
+            li[is_leaf] = n_leaves + np.arange(is_leaf.sum())
+            leaf_idx.append(li)
+            val = tree.value[is_leaf, 0, :]
+            val = val / np.maximum(val.sum(axis=1, keepdims=True), 1e-12)
+            full = np.zeros((len(val), n_labels), np.float32)
+            full[:, known] = val
+            leaf_vals.append(full)
+            offset += n
+            n_leaves += int(is_leaf.sum())
+        return cls(
+            feature=np.concatenate(feats), threshold=np.concatenate(thrs), left=np.concatenate(lefts),
+            right=np.concatenate(rights), roots=np.asarray(roots, np.int32), leaf_index=np.concatenate(leaf_idx),
+            leaf_value=np.concatenate(leaf_vals), classes=np.arange(n_labels, dtype=np.int64), metadata=dict(metadata or {}),
+        )
+
+    @property
+    def n_trees(self) -> int:
+        return int(len(self.roots))
+
+    def predict_proba(self, x: np.ndarray) -> np.ndarray:
+        """Class distributions (n, n_labels) for feature rows ``x`` (n, 10), averaged over the trees."""
+        x = np.asarray(x, dtype=np.float32).astype(np.float64)  # the split test scikit-learn makes
+        n = len(x)
+        if n == 0:
+            return np.zeros((0, len(self.classes)))
+        node = np.broadcast_to(self.roots[None, :], (n, self.n_trees)).copy()
+        rows = np.arange(n)[:, None]
+        while True:
+            f = self.feature[node]
+            inner = f >= 0
+            if not inner.any():
+                break
+            go_left = x[rows, np.maximum(f, 0)] <= self.threshold[node]
+            node = np.where(inner, np.where(go_left, self.left[node], self.right[node]), node)
+        return self.leaf_value[self.leaf_index[node]].mean(axis=1)
+
+    # --- files ---
+
+    def _digest(self) -> str:
+        h = hashlib.sha256()
+        for name in _ARRAYS:
+            arr = np.ascontiguousarray(getattr(self, name))
+            h.update(name.encode())
+            h.update(str(arr.dtype).encode())
+            h.update(str(arr.shape).encode())
+            h.update(arr.tobytes())
+        return h.hexdigest()
+
+    def save(self, path: str | Path) -> Path:
+        """Write the forest to a compressed ``.npz`` of plain arrays (no pickles), atomically."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        header = {
+            "format": "foldsense.PackedForest",
+            "format_version": MODEL_FORMAT_VERSION,
+            "feature_names": list(FEATURE_NAMES),
+            "n_labels": int(len(self.classes)),
+            "sha256": self._digest(),
+            "metadata": self.metadata,
+        }
+        tmp = path.with_name(path.name + ".part")
+        with open(tmp, "wb") as fh:
+            np.savez_compressed(fh, header=np.array(json.dumps(header)), **{k: getattr(self, k) for k in _ARRAYS})
+        tmp.replace(path)
+        return path
+
+    @classmethod
+    def load(cls, path: str | Path) -> "PackedForest":
+        """Read a forest written by :meth:`save`; anything else, or a changed file, is a :class:`ModelError`."""
+        path = Path(path)
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                header = json.loads(str(z["header"]))
+                arrays = {k: z[k] for k in _ARRAYS}
+        except FileNotFoundError as exc:
+            raise ModelError(f"no model file at {path}") from exc
+        except (KeyError, ValueError, OSError, json.JSONDecodeError) as exc:
+            raise ModelError(f"{path.name} is not a foldsense forest file ({exc})") from exc
+        if header.get("format") != "foldsense.PackedForest":
+            raise ModelError(f"{path.name} is not a foldsense forest file")
+        if header.get("format_version") != MODEL_FORMAT_VERSION:
+            raise ModelError(f"{path.name} has model format {header.get('format_version')}, this foldsense reads {MODEL_FORMAT_VERSION}")
+        if header.get("feature_names") != list(FEATURE_NAMES) or header.get("n_labels") != N_LABELS:
+            raise ModelError(f"{path.name} was trained on other features or classes than this foldsense uses")
+        forest = cls(**arrays, metadata=header.get("metadata", {}))
+        if forest._digest() != header.get("sha256"):
+            raise ModelError(f"{path.name} does not match its recorded SHA-256: the file was changed")
+        n = len(forest.feature)
+        if (forest.left.max(initial=-1) >= n) or (forest.right.max(initial=-1) >= n) or (forest.feature.max(initial=-1) >= len(FEATURE_NAMES)):
+            raise ModelError(f"{path.name} has node indices out of range")
+        return forest
