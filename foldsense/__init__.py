@@ -10,6 +10,7 @@ from . import errors
 from .depth import DepthParams, as_depth_metres, fit_table_plane, load_depth, prepare_depth
 from .edges import EdgeParams, Edges, detect_edges
 from .junctions import FEATURE_NAMES, JunctionParams, Junctions, find_junctions
+from .dictionary import JUNCTION_CLASSES, JunctionBeliefs, JunctionDictionary, classify_junctions
 from .errors import *  # noqa: F403
 from .types import KINECT, DepthFrame, Intrinsics, Label, TablePlane
 
@@ -34,5 +35,9 @@ __all__ = [
     "JunctionParams",
     "Junctions",
     "find_junctions",
+    "JUNCTION_CLASSES",
+    "JunctionBeliefs",
+    "JunctionDictionary",
+    "classify_junctions",
     *errors.__all__,
 ]

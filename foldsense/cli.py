@@ -73,9 +73,18 @@ def build_parser() -> argparse.ArgumentParser:
                        help="noise-free depth, every pixel valid")
 
     evaluate = sub.add_parser("evaluate", help="score a stage on held-out synthetic scenes")
-    evaluate.add_argument("stage", choices=("depth",), help="which stage")
+    evaluate.add_argument("stage", choices=("depth", "junctions"), help="which stage")
     evaluate.add_argument("--n", type=int, default=100, help="number of held-out scenes (default 100)")
     evaluate.add_argument("--folds", type=int, choices=(0, 1, 2), default=1)
+
+    train = sub.add_parser("train", help="train the junction dictionary's two forests from training seeds")
+    train.add_argument("--scenes", type=int, default=300, help="training scenes (default 300)")
+    train.add_argument("--first-seed", type=int, default=0, help="seed of the first training scene (default 0)")
+    train.add_argument("--seed", type=int, default=0, help="the forests' random state (default 0)")
+    train.add_argument("--trees", type=int, default=160, help="trees per forest (default 160, as the paper)")
+    train.add_argument("--max-depth", type=int, default=20, help="tree depth (default 20, as the paper)")
+    train.add_argument("--out", type=Path, default=None, help="model folder (default: the package's data/)")
+    train.add_argument("--progress", action=argparse.BooleanOptionalAction, default=True)
 
     stats = sub.add_parser("sensor-stats", help="noise statistics of depth files, to compare with the sensor model")
     stats.add_argument("files", nargs="+", type=Path)
@@ -101,9 +110,22 @@ def main(argv: list[str] | None = None) -> int:
             )
             print(f"wrote {len(paths)} scene(s) to {args.out}")
         elif args.command == "evaluate":
-            from .evaluate import evaluate_depth
+            from .evaluate import evaluate_depth, evaluate_junctions
 
-            print(evaluate_depth(args.n, n_folds=args.folds).markdown())
+            if args.stage == "depth":
+                print(evaluate_depth(args.n, n_folds=args.folds).markdown())
+            else:
+                print(evaluate_junctions(args.n).markdown())
+        elif args.command == "train":
+            from .training import TrainingConfig, train_dictionary
+
+            config = TrainingConfig(scenes=args.scenes, first_seed=args.first_seed, seed=args.seed,
+                                    n_estimators=args.trees, max_depth=args.max_depth)
+            out = args.out or Path(__file__).resolve().parent / "data"
+            forests = train_dictionary(config, out, progress=args.progress)
+            for name, forest in forests.items():
+                print(f"{name}: {forest.n_trees} trees, {len(forest.feature)} nodes, "
+                      f"{forest.metadata['training_rows']} training orderings -> {out}")
         elif args.command == "sensor-stats":
             from .depth import load_depth, prepare_depth
             from .synth import sensor_statistics

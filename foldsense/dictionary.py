@@ -49,6 +49,9 @@ __all__ = [
     "N_LABELS",
     "MODEL_FORMAT_VERSION",
     "PackedForest",
+    "JunctionDictionary",
+    "JunctionBeliefs",
+    "classify_junctions",
     "ordering_label",
     "decode_label",
     "same_layer_positions",
@@ -259,3 +262,84 @@ class PackedForest:
         if (forest.left.max(initial=-1) >= n) or (forest.right.max(initial=-1) >= n) or (forest.feature.max(initial=-1) >= len(FEATURE_NAMES)):
             raise ModelError(f"{path.name} has node indices out of range")
         return forest
+
+
+# --- the stage -------------------------------------------------------------------------------------
+
+_FOREST_FILES = {"all": "dictionary_all.npz", "outline": "dictionary_outline.npz"}
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class JunctionDictionary:
+    """The paper's two forests: one for all junctions, one for outline-corner junctions."""
+
+    all_junctions: PackedForest
+    outline_junctions: PackedForest
+
+    @classmethod
+    def load(cls, folder: str | Path) -> "JunctionDictionary":
+        """Read ``dictionary_all.npz`` and ``dictionary_outline.npz`` from ``folder``."""
+        folder = Path(folder)
+        return cls(PackedForest.load(folder / _FOREST_FILES["all"]), PackedForest.load(folder / _FOREST_FILES["outline"]))
+
+    @classmethod
+    def default(cls) -> "JunctionDictionary":
+        """The forests shipped inside the package (``foldsense train`` reproduces them)."""
+        from importlib.resources import as_file, files
+
+        with as_file(files("foldsense") / "data") as folder:
+            if not (Path(folder) / _FOREST_FILES["all"]).is_file():
+                raise ModelError("no trained junction dictionary ships with this installation; run `foldsense train`")
+            return cls.load(folder)
+
+
+@dataclass(frozen=True, slots=True)
+class JunctionBeliefs:
+    """The dictionary's reading of every triad.
+
+    Attributes
+    ----------
+    proba : (T, N_LABELS) float64
+        Distribution over the forest targets *as read from the triad's first edge* (ordering 0),
+        averaged over the three orderings: each ordering's answer is turned to that frame first.
+    label : (T,) int64
+        The most probable target (decode with :func:`decode_label`; :func:`same_layer_positions`
+        then gives positions in the triad's own clockwise order).
+    """
+
+    proba: np.ndarray
+    label: np.ndarray
+
+    @property
+    def class_id(self) -> np.ndarray:
+        return decode_label(self.label)[0]
+
+
+def classify_junctions(junctions, /, dictionary: JunctionDictionary | None = None) -> JunctionBeliefs:
+    """Classify every triad with the junction dictionary (outline forest for corner triads).
+
+    Parameters
+    ----------
+    junctions : Junctions
+        The output of :func:`foldsense.find_junctions`.
+    dictionary : JunctionDictionary, optional
+        Defaults to the forests shipped with the package.
+    """
+    dictionary = dictionary or JunctionDictionary.default()
+    t = len(junctions.triads)
+    proba = np.zeros((t, N_LABELS))
+    if t == 0:
+        return JunctionBeliefs(proba, np.zeros(0, np.int64))
+    corner = junctions.triad_corner >= 0
+    per_ordering = np.zeros((t, 3, N_LABELS))
+    for forest, sel in ((dictionary.all_junctions, ~corner), (dictionary.outline_junctions, corner)):
+        if sel.any():
+            x = np.nan_to_num(junctions.features[sel]).reshape(-1, junctions.features.shape[-1])
+            per_ordering[sel] = forest.predict_proba(x).reshape(int(sel.sum()), 3, N_LABELS)
+    # ordering k's target (c, r) is target (c, (r - k) mod 3) read from the first edge
+    labels = np.arange(N_LABELS)
+    cls_id, rot = decode_label(labels)
+    for k in range(3):
+        moved = ordering_label(cls_id, (rot - k) % 3)
+        np.add.at(proba, (slice(None), moved), per_ordering[:, k, :] / 3.0)
+    return JunctionBeliefs(proba, np.argmax(proba, axis=1).astype(np.int64))
