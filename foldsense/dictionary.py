@@ -34,6 +34,7 @@ forest: they are told apart by their angle.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 from dataclasses import dataclass, field
@@ -284,13 +285,18 @@ class JunctionDictionary:
 
     @classmethod
     def default(cls) -> "JunctionDictionary":
-        """The forests shipped inside the package (``foldsense train`` reproduces them)."""
-        from importlib.resources import as_file, files
+        """The forests shipped inside the package (``foldsense train`` reproduces them), read once."""
+        return _default_dictionary()
 
-        with as_file(files("foldsense") / "data") as folder:
-            if not (Path(folder) / _FOREST_FILES["all"]).is_file():
-                raise ModelError("no trained junction dictionary ships with this installation; run `foldsense train`")
-            return cls.load(folder)
+
+@functools.lru_cache(maxsize=1)
+def _default_dictionary() -> JunctionDictionary:
+    from importlib.resources import as_file, files
+
+    with as_file(files("foldsense") / "data") as folder:
+        if not (Path(folder) / _FOREST_FILES["all"]).is_file():
+            raise ModelError("no trained junction dictionary ships with this installation; run `foldsense train`")
+        return JunctionDictionary.load(folder)
 
 
 @dataclass(frozen=True, slots=True)
