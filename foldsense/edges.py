@@ -287,7 +287,16 @@ def detect_edges(frame: DepthFrame, /, params: EdgeParams = EdgeParams()) -> Edg
     Edges
         Possibly empty (a garment with no visible depth edge).
     """
-    height = np.where(frame.valid, frame.height, 0.0).astype(np.float32)
+    # Everything below works on the garment's bounding box, grown by the search margin and the
+    # filters' reach: the same result as on the whole image, at a fraction of the pixels.
+    pad = params.search_margin_px + int(np.ceil(3 * params.presmooth_sigma_px)) + params.bilateral_diameter_px + 2
+    rows = np.flatnonzero(frame.garment_mask.any(axis=1))
+    cols = np.flatnonzero(frame.garment_mask.any(axis=0))
+    h_img, w_img = frame.garment_mask.shape
+    y0, y1 = max(rows[0] - pad, 0), min(rows[-1] + pad + 1, h_img)
+    x0, x1 = max(cols[0] - pad, 0), min(cols[-1] + pad + 1, w_img)
+    box = (slice(y0, y1), slice(x0, x1))
+    height = np.where(frame.valid[box], frame.height[box], 0.0).astype(np.float32)
     if params.presmooth_sigma_px > 0:
         height = cv2.GaussianBlur(height, (0, 0), params.presmooth_sigma_px)
     smooth = cv2.bilateralFilter(height, params.bilateral_diameter_px, params.bilateral_sigma_height_m, params.bilateral_sigma_space_px)
@@ -301,13 +310,14 @@ def detect_edges(frame: DepthFrame, /, params: EdgeParams = EdgeParams()) -> Edg
         np.clip(dx, -lim, lim).astype(np.int16), np.clip(dy, -lim, lim).astype(np.int16),
         params.canny_low_m_per_px * 1e5, params.canny_high_m_per_px * 1e5, L2gradient=True,
     )
-    grown = cv2.dilate(frame.garment_mask.astype(np.uint8), np.ones((2 * params.search_margin_px + 1,) * 2, np.uint8))
+    grown = cv2.dilate(frame.garment_mask[box].astype(np.uint8), np.ones((2 * params.search_margin_px + 1,) * 2, np.uint8))
     edges[grown == 0] = 0
 
     max_dx = frame.max_dx
     labels = cluster_edge_pixels(edges, params.dbscan_eps_px, params.dbscan_min_samples)
     epsilon = max(params.dp_epsilon_min_px, params.dp_epsilon_frac * max_dx)
     segs, ids = _segments_from_clusters(labels, epsilon, params.min_cluster_px)
+    segs = segs + np.array([x0, y0], dtype=np.float64)
     segs, ids = _drop_duplicates(segs, ids, tol=epsilon + 1.0)
     lengths = np.hypot(*(segs[:, 1] - segs[:, 0]).T) if len(segs) else np.zeros(0)
     keep = lengths >= max(params.min_length_px, params.min_length_frac * max_dx)
