@@ -152,6 +152,13 @@ class PackedForest:
     leaf_value: np.ndarray
     classes: np.ndarray
     metadata: dict = field(default_factory=dict)
+    _child: np.ndarray = field(init=False, repr=False, compare=False)
+    _split_feature: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        # children interleaved (left, right) and leaves' features clamped to 0, for the traversal
+        object.__setattr__(self, "_child", np.stack([self.left, self.right], axis=1).ravel().astype(np.intp))
+        object.__setattr__(self, "_split_feature", np.maximum(self.feature, 0).astype(np.intp))
 
     @classmethod
     def from_sklearn(cls, forest, metadata: dict | None = None, n_labels: int = N_LABELS) -> "PackedForest":
@@ -197,15 +204,16 @@ class PackedForest:
         n = len(x)
         if n == 0:
             return np.zeros((0, len(self.classes)))
-        node = np.broadcast_to(self.roots[None, :], (n, self.n_trees)).copy()
-        rows = np.arange(n)[:, None]
+        node = np.tile(self.roots.astype(np.intp), (n, 1))
+        row_start = (np.arange(n) * x.shape[1])[:, None]
+        flat = x.ravel()
+        is_leaf = self.feature < 0
         while True:
-            f = self.feature[node]
-            inner = f >= 0
-            if not inner.any():
+            at_leaf = is_leaf[node]
+            if at_leaf.all():
                 break
-            go_left = x[rows, np.maximum(f, 0)] <= self.threshold[node]
-            node = np.where(inner, np.where(go_left, self.left[node], self.right[node]), node)
+            go_right = flat[row_start + self._split_feature[node]] > self.threshold[node]
+            node = np.where(at_leaf, node, self._child[2 * node + go_right])
         return self.leaf_value[self.leaf_index[node]].mean(axis=1)
 
     # --- files ---
