@@ -14,6 +14,8 @@ import numpy as np
 
 from . import plot
 from .depth import prepare_depth
+from .edges import detect_edges
+from .junctions import find_junctions
 from .synth import make_scene
 
 __all__ = ["DemoReport", "run_demo"]
@@ -48,15 +50,24 @@ def run_demo(out: str | Path = "foldsense_demo.png", *, seed: int = 0, n_folds: 
     t1 = time.perf_counter()
     frame = prepare_depth(scene.depth, intrinsics=scene.intrinsics)
     t2 = time.perf_counter()
+    edges = detect_edges(frame)
+    junctions = find_junctions(edges)
+    t3 = time.perf_counter()
 
     truth = plot.draw_truth(plot.height_colours(frame.height, max(0.01, 3.5 * scene.thickness_m)), scene)
     found = truth.copy()
     contours, _ = cv2.findContours(frame.garment_mask.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
     cv2.drawContours(found, contours, -1, (255, 255, 255), 1, cv2.LINE_AA)
+    detected = plot.draw_edges(plot.height_colours(frame.height, max(0.01, 3.5 * scene.thickness_m)), edges, junctions)
     image = plot.side_by_side(
         plot.depth_colours(scene.depth),
         found,
-        captions=("depth from the sensor", "height above table: truth (colour lines), garment mask (white)"),
+        detected,
+        captions=(
+            "depth from the sensor",
+            "height: truth (colour lines), garment mask (white)",
+            "detected edges (white: outline) and triads",
+        ),
     )
     path = plot.write_png(out, image)
 
@@ -68,7 +79,10 @@ def run_demo(out: str | Path = "foldsense_demo.png", *, seed: int = 0, n_folds: 
         f"{len(scene.segments)} outline segments, {len(scene.noise_sources)} noise sources",
         f"depth      table tilt {frame.table.tilt_deg(scene.intrinsics):.1f}° (true {scene.tilt_deg:.1f}°), "
         f"table noise {frame.noise_sigma * 1e3:.2f} mm, garment mask IoU {iou:.3f}, max_dx {frame.max_dx:.0f} px",
-        f"timings    scene {1e3 * (t1 - t0):.0f} ms, depth stage {1e3 * (t2 - t1):.0f} ms",
+        f"detected   {len(edges)} oriented edges ({int(edges.outline.sum())} on the outline), "
+        f"{len(junctions.triads)} triads, {len(junctions.corners)} outline corners",
+        f"timings    scene {1e3 * (t1 - t0):.0f} ms, depth stage {1e3 * (t2 - t1):.0f} ms, "
+        f"edges + junctions {1e3 * (t3 - t2):.0f} ms",
         f"picture    {path}",
     ]
     return DemoReport(image_path=path, summary="\n".join(lines))

@@ -12,7 +12,7 @@ import numpy as np
 
 from .types import Label
 
-__all__ = ["depth_colours", "height_colours", "draw_truth", "scene_height", "scene_preview", "side_by_side", "write_png"]
+__all__ = ["depth_colours", "height_colours", "draw_truth", "draw_edges", "scene_height", "scene_preview", "side_by_side", "write_png"]
 
 _LABEL_BGR = {Label.AXIS: (0, 0, 255), Label.UPPER: (0, 220, 0), Label.LOWER: (255, 160, 0), Label.NOISE: (160, 160, 160)}
 
@@ -57,6 +57,18 @@ def draw_truth(image: np.ndarray, scene, *, noise: bool = True) -> np.ndarray:
         cv2.line(out, _pt(seg[0]), _pt(seg[1]), _LABEL_BGR[Label(int(lab))], 1, cv2.LINE_AA, shift=2)
     for axis in scene.axes:
         cv2.line(out, _pt(axis[0]), _pt(axis[1]), _LABEL_BGR[Label.AXIS], 2, cv2.LINE_AA, shift=2)
+    return out
+
+
+def draw_edges(image: np.ndarray, edges, junctions=None) -> np.ndarray:
+    """Draw oriented edges as arrows p → q (white: outline, magenta: interior) and triads (yellow)."""
+    out = image.copy()
+    for (p, q), on_outline in zip(edges.segments, edges.outline):
+        colour = (255, 255, 255) if on_outline else (255, 0, 255)
+        cv2.arrowedLine(out, _pt(p), _pt(q), colour, 1, cv2.LINE_AA, shift=2, tipLength=0.15)
+    if junctions is not None:
+        for c in junctions.centre:
+            cv2.circle(out, _pt(c), 4 * 4, (0, 255, 255), 1, cv2.LINE_AA, shift=2)
     return out
 
 

@@ -42,8 +42,8 @@ def test_synth_refuses_zero_scenes(tmp_path):
 def test_demo_writes_a_picture(tmp_path, capsys):
     assert cli.main(["demo", "--out", str(tmp_path / "demo.png")]) == 0
     text = capsys.readouterr().out
-    assert "garment mask IoU" in text and "fold axis" in text
-    assert cv2.imread(str(tmp_path / "demo.png")).shape == (480, 1280, 3)
+    assert "garment mask IoU" in text and "fold axis" in text and "oriented edges" in text
+    assert cv2.imread(str(tmp_path / "demo.png")).shape == (480, 1920, 3)
 
 
 def test_run_demo_report(tmp_path):
