@@ -404,36 +404,40 @@ def _quadratic_surface(height: np.ndarray, table: np.ndarray, stride: int = 4) -
 
 
 def _lower_sigma(values: np.ndarray, valid: np.ndarray) -> float:
-    """Noise sigma from the part of the distribution below zero (the garment lies only above)."""
+    """Noise sigma from the part of the distribution below zero.
+
+    The table's noise is symmetric and the garment lies only above it, so the lower half of the
+    residual distribution measures the noise without being biased by the garment.
+    """
     below = values[valid & (values < 0)]
     return 1.4826 * float(np.median(-below)) if below.size > 10 else 0.0
 
 
-def _segment(height: np.ndarray, valid: np.ndarray, params: DepthParams) -> tuple[np.ndarray, float]:
-    """Garment mask by hysteresis on the smoothed height map, and the smoothed table noise.
+def _segment(height: np.ndarray, valid: np.ndarray, params: DepthParams) -> np.ndarray:
+    """Garment mask by hysteresis on the smoothed height map.
 
     The region is found on a strongly smoothed map (the sensor's noise is correlated over a
     few pixels, so only wide smoothing lifts thin cloth out of it). Smoothing widens every
     step by about its sigma, so the region swells around thick cloth; a pixel on the region's
     rim (within two smoothing sigmas of its edge) therefore also has to reach
-    ``params.edge_fraction`` of the highest lightly smoothed height near it, which puts the outline back within a pixel or two of the step whatever the cloth's
-    thickness, and cuts the necks by which table noise clings to the garment. Inside the rim,
+    ``params.edge_fraction`` of the highest lightly smoothed height near it, which puts the
+    outline back within a pixel or two of the step whatever the cloth's thickness, and cuts the necks by which table noise clings to the garment. Inside the rim,
     wrinkles and hems standing above the cloth do not punch holes.
     """
     smooth = _smooth(height, params.smoothing_sigma_px)
     finite = np.isfinite(smooth)
-    below = smooth[finite & (smooth < 0)]
-    # The table's noise is symmetric and the garment lies only above it, so the lower half of
-    # the residual distribution measures the noise without being biased by the garment.
-    sigma = 1.4826 * float(np.median(-below)) if below.size > 10 else 0.0
+    sigma = _lower_sigma(smooth, finite)
     high = max(params.k_high * sigma, params.min_high_m)
     low = max(params.k_low * sigma, params.min_low_m)
     filled = np.where(finite, smooth, 0.0).astype(np.float32)
     coarse = _largest_seeded(finite & (filled > low), finite & (filled > high))
     if coarse is None:
-        return np.zeros_like(valid), sigma
+        return np.zeros_like(valid)
     coarse = _fill_holes(coarse)
-    fine = np.nan_to_num(_smooth(height, params.rim_sigma_px)).astype(np.float32)
+    if params.rim_sigma_px == params.smoothing_sigma_px:  # the default: the same map twice
+        fine = filled
+    else:
+        fine = np.nan_to_num(_smooth(height, params.rim_sigma_px)).astype(np.float32)
     radius = int(np.ceil(2 * params.smoothing_sigma_px))
     disk = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius + 1, 2 * radius + 1))
     local_max = cv2.dilate(fine, disk)
@@ -441,12 +445,12 @@ def _segment(height: np.ndarray, valid: np.ndarray, params: DepthParams) -> tupl
     mask = coarse & ~(rim & (fine < params.edge_fraction * local_max))
     mask = _largest_seeded(mask, mask)
     if mask is None:
-        return np.zeros_like(valid), sigma
+        return np.zeros_like(valid)
     mask = _fill_holes(mask)
     # a one-pixel opening removes spurs that speckle attaches to the outline
     mask = cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8)).astype(bool)
     mask = _largest_seeded(mask, mask)
-    return (np.zeros_like(valid) if mask is None else mask), sigma
+    return np.zeros_like(valid) if mask is None else mask
 
 
 def _largest_seeded(region: np.ndarray, seeds: np.ndarray) -> np.ndarray | None:
@@ -533,7 +537,7 @@ def prepare_depth(
     table_depth = plane.depth(metres.shape)
     height = distance * (1.0 - metres / table_depth)  # exact height above the plane along its normal
 
-    mask, _ = _segment(height, valid, params)
+    mask = _segment(height, valid, params)
     if params.remove_bands:
         # band edges cross the whole image, so they show on the table above and below the
         # garment; the garment's own edges are kept out of the estimate
@@ -558,9 +562,9 @@ def prepare_depth(
         for _ in range(2):  # the second pass sees the thin cloth the first mask missed
             table = valid & ~cv2.dilate(mask.astype(np.uint8), np.ones((9, 9), np.uint8)).astype(bool)
             height = height - _quadratic_surface(np.nan_to_num(height), table)
-            mask, _ = _segment(height, valid, params)
+            mask = _segment(height, valid, params)
     elif params.remove_bands:
-        mask, _ = _segment(height, valid, params)
+        mask = _segment(height, valid, params)
 
     grown = cv2.dilate(mask.astype(np.uint8), np.ones((7, 7), np.uint8)).astype(bool)
     noise = _robust_sigma(height[valid & ~grown])
