@@ -533,9 +533,7 @@ def prepare_depth(
             f"only {valid.mean():.1%} of pixels have a reading (need {params.min_valid_fraction:.0%})"
         )
     plane = fit_table_plane(metres, params=params, rng=rng)
-    _, distance = plane.normal_distance(intrinsics)
-    table_depth = plane.depth(metres.shape)
-    height = distance * (1.0 - metres / table_depth)  # exact height above the plane along its normal
+    height = plane.height(metres, intrinsics)
 
     mask = _segment(height, valid, params)
     if params.remove_bands:

@@ -87,9 +87,7 @@ def side_by_side(*images: np.ndarray, captions: tuple[str, ...] = ()) -> np.ndar
 
 def scene_height(scene) -> np.ndarray:
     """A scene's measured height above its true table plane (metres)."""
-    return (1.0 - scene.depth / scene.table.depth(scene.depth.shape).astype(np.float32)) * (
-        scene.table.normal_distance(scene.intrinsics)[1]
-    )
+    return scene.table.height(scene.depth, scene.intrinsics)
 
 
 def scene_preview(scene) -> np.ndarray:

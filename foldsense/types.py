@@ -100,6 +100,15 @@ class TablePlane:
         y, x = np.mgrid[0 : shape[0], 0 : shape[1]].astype(np.float64)
         return 1.0 / (self.a * x + self.b * y + self.c)
 
+    def height(self, depth: np.ndarray, intrinsics: Intrinsics = KINECT) -> np.ndarray:
+        """Height above the plane (metres, along its normal, positive towards the camera).
+
+        Exact for a pinhole camera: a point at depth z seen where the table is at depth z_t lies
+        ``d·(1 - z/z_t)`` above it, d the camera's distance to the table.
+        """
+        _, distance = self.normal_distance(intrinsics)
+        return distance * (1.0 - depth / self.depth(depth.shape))
+
     def normal_distance(self, intrinsics: Intrinsics = KINECT) -> tuple[np.ndarray, float]:
         """Unit normal ``n`` (camera frame, away from the camera) and distance ``d`` (metres)."""
         n_over_d = np.array(

@@ -112,8 +112,7 @@ def _point_line_distance(points: np.ndarray, line: np.ndarray) -> np.ndarray:
 def test_segments_are_oriented_higher_side_left(seed):
     """Walking p→q, the side on the left (as displayed, y down) is nearer the camera."""
     scene = make_scene(seed, n_folds=1 + seed % 2, thickness_range=(0.006, 0.012), sensor=SensorModel.ideal())
-    _, distance = scene.table.normal_distance()
-    height = distance * (1.0 - scene.depth_true / scene.table.depth(scene.depth_true.shape))
+    height = scene.table.height(scene.depth_true)
     own = np.concatenate([scene.layers, scene.lower_mask[None]], axis=0)
     checked = 0
     for (p, q), layer in zip(scene.segments, scene.segment_layer):

@@ -245,8 +245,7 @@ def sensor_statistics(frame: DepthFrame) -> dict[str, float]:
     valid = frame.valid
     grown = cv2.dilate(frame.garment_mask.astype(np.uint8), np.ones((15, 15), np.uint8)).astype(bool)
     table = valid & ~grown
-    _, distance = frame.table.normal_distance(frame.intrinsics)
-    raw = distance * (1.0 - depth / frame.table.depth(depth.shape))
+    raw = frame.table.height(depth, frame.intrinsics)
     rows = np.flatnonzero(valid.mean(axis=1) > 0.5)
     cols = np.flatnonzero(valid.mean(axis=0) > 0.5)
     inner = valid[rows[0] : rows[-1] + 1, cols[0] : cols[-1] + 1]
