@@ -229,6 +229,35 @@ def _drop_duplicates(segs: np.ndarray, ids: np.ndarray, tol: float) -> tuple[np.
     return segs[~drop], ids[~drop]
 
 
+def _side_pixels(segments: np.ndarray, shape: tuple[int, int], width_px: float, gap_px: float, samples: int) -> tuple:
+    """Flat pixel indices (N, K) of the rectangles left and right of each segment (as displayed)."""
+    p, q = segments[:, 0], segments[:, 1]
+    d = q - p
+    length = np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-9)
+    left = np.stack([d[:, 1], -d[:, 0]], axis=1) / length[:, None]
+    t = (np.arange(samples) + 0.5) / samples
+    rows = max(2, int(round(width_px / 2)))
+    s = gap_px + (np.arange(rows) + 0.5) / rows * width_px
+    along = p[:, None, :] + t[None, :, None] * d[:, None, :]  # (N, T, 2)
+    h, w = shape
+    out = []
+    for sign in (1.0, -1.0):
+        pts = along[:, :, None, :] + sign * s[None, None, :, None] * left[:, None, None, :]  # (N, T, R, 2)
+        xi = np.clip(np.round(pts[..., 0]).astype(int), 0, w - 1)
+        yi = np.clip(np.round(pts[..., 1]).astype(int), 0, h - 1)
+        out.append((yi * w + xi).reshape(len(segments), samples * rows))
+    return out[0], out[1]
+
+
+def _mean_at(values: np.ndarray, pixels: np.ndarray) -> np.ndarray:
+    """Mean of ``values`` over each row of flat ``pixels``, skipping NaN (NaN if none is left)."""
+    vals = values.ravel()[pixels]
+    good = np.isfinite(vals)
+    count = good.sum(axis=1)
+    total = np.where(good, vals, 0.0).sum(axis=1)
+    return np.where(count > 0, total / np.maximum(count, 1), np.nan)
+
+
 def side_heights(height: np.ndarray, segments: np.ndarray, width_px: float, gap_px: float, samples: int = 12) -> tuple[np.ndarray, np.ndarray]:
     """Mean of ``height`` in the rectangles left and right of each segment (as displayed).
 
@@ -248,29 +277,10 @@ def side_heights(height: np.ndarray, segments: np.ndarray, width_px: float, gap_
     left, right : (N,) float
         Mean heights (NaN if a rectangle has no valid pixel).
     """
-    n = len(segments)
-    if n == 0:
+    if len(segments) == 0:
         return np.zeros(0), np.zeros(0)
-    p, q = segments[:, 0], segments[:, 1]
-    d = q - p
-    length = np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-9)
-    left = np.stack([d[:, 1], -d[:, 0]], axis=1) / length[:, None]
-    t = (np.arange(samples) + 0.5) / samples
-    rows = max(2, int(round(width_px / 2)))
-    s = gap_px + (np.arange(rows) + 0.5) / rows * width_px
-    along = p[:, None, :] + t[None, :, None] * d[:, None, :]  # (N, T, 2)
-    h, w = height.shape
-    out = []
-    for sign in (1.0, -1.0):
-        pts = along[:, :, None, :] + sign * s[None, None, :, None] * left[:, None, None, :]  # (N, T, R, 2)
-        xi = np.clip(np.round(pts[..., 0]).astype(int), 0, w - 1)
-        yi = np.clip(np.round(pts[..., 1]).astype(int), 0, h - 1)
-        vals = height[yi, xi].reshape(n, -1)
-        good = np.isfinite(vals)
-        count = good.sum(axis=1)
-        total = np.where(good, vals, 0.0).sum(axis=1)
-        out.append(np.where(count > 0, total / np.maximum(count, 1), np.nan))
-    return out[0], out[1]
+    left, right = _side_pixels(segments, height.shape, width_px, gap_px, samples)
+    return _mean_at(height, left), _mean_at(height, right)
 
 
 def detect_edges(frame: DepthFrame, /, params: EdgeParams = EdgeParams()) -> Edges:
@@ -323,14 +333,19 @@ def detect_edges(frame: DepthFrame, /, params: EdgeParams = EdgeParams()) -> Edg
     keep = lengths >= max(params.min_length_px, params.min_length_frac * max_dx)
     segs, ids = segs[keep], ids[keep]
 
-    left, right = side_heights(frame.height, segs, params.side_width_px, params.side_gap_px)
+    # the side rectangles are sampled once; orienting a segment only swaps its two sides
+    px_left, px_right = _side_pixels(segs, frame.height.shape, params.side_width_px, params.side_gap_px, 12)
+
+    def near_far(values: np.ndarray, flip: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        left, right = _mean_at(values, px_left), _mean_at(values, px_right)
+        return np.where(flip, right, left), np.where(flip, left, right)
+
+    left, right = _mean_at(frame.height, px_left), _mean_at(frame.height, px_right)
     flip = np.nan_to_num(left, nan=-np.inf) < np.nan_to_num(right, nan=-np.inf)
     segs[flip] = segs[flip][:, ::-1]
-    near = np.where(flip, right, left)
-    far = np.where(flip, left, right)
-    masked = np.where(frame.garment_mask & frame.valid, frame.height, 0.0)
-    near_m, far_m = side_heights(masked, segs, params.side_width_px, params.side_gap_px)
-    on_garment = side_heights(frame.garment_mask.astype(np.float64), segs, params.side_width_px, params.side_gap_px)[1]
+    near, far = near_far(frame.height, flip)
+    near_m, far_m = near_far(np.where(frame.garment_mask & frame.valid, frame.height, 0.0), flip)
+    on_garment = near_far(frame.garment_mask.astype(np.float64), flip)[1]
     outline = on_garment <= 1.0 - params.outline_table_fraction
     return Edges(
         segments=readonly(segs),
