@@ -50,6 +50,7 @@ __all__ = [
     "N_LABELS",
     "MODEL_FORMAT_VERSION",
     "PackedForest",
+    "FOREST_FILES",
     "JunctionDictionary",
     "JunctionBeliefs",
     "classify_junctions",
@@ -275,7 +276,8 @@ class PackedForest:
 
 # --- the stage -------------------------------------------------------------------------------------
 
-_FOREST_FILES = {"all": "dictionary_all.npz", "outline": "dictionary_outline.npz"}
+FOREST_FILES = {"all": "dictionary_all.npz", "outline": "dictionary_outline.npz"}
+"""File names of the two forests inside a model folder (and the package's ``data/``)."""
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -289,7 +291,7 @@ class JunctionDictionary:
     def load(cls, folder: str | Path) -> "JunctionDictionary":
         """Read ``dictionary_all.npz`` and ``dictionary_outline.npz`` from ``folder``."""
         folder = Path(folder)
-        return cls(PackedForest.load(folder / _FOREST_FILES["all"]), PackedForest.load(folder / _FOREST_FILES["outline"]))
+        return cls(PackedForest.load(folder / FOREST_FILES["all"]), PackedForest.load(folder / FOREST_FILES["outline"]))
 
     @classmethod
     def default(cls) -> "JunctionDictionary":
@@ -302,7 +304,7 @@ def _default_dictionary() -> JunctionDictionary:
     from importlib.resources import as_file, files
 
     with as_file(files("foldsense") / "data") as folder:
-        if not (Path(folder) / _FOREST_FILES["all"]).is_file():
+        if not (Path(folder) / FOREST_FILES["all"]).is_file():
             raise ModelError("no trained junction dictionary ships with this installation; run `foldsense train`")
         return JunctionDictionary.load(folder)
 

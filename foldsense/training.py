@@ -17,15 +17,12 @@ import sklearn
 from tqdm import tqdm
 
 from . import __version__
-from .dictionary import _FOREST_FILES, PackedForest
+from .dictionary import FOREST_FILES, PackedForest
 from .evaluate import TRAIN_SEEDS
 from .synth import make_scene
 from .truth import label_scene
 
-__all__ = ["TrainingConfig", "Samples", "collect_samples", "train_dictionary", "FOREST_FILES"]
-
-FOREST_FILES = _FOREST_FILES
-"""File names of the two forests inside a model folder (and the package's ``data/``)."""
+__all__ = ["TrainingConfig", "Samples", "collect_samples", "train_dictionary"]
 
 
 @dataclass(frozen=True, slots=True)

@@ -7,10 +7,10 @@ import pytest
 
 import foldsense as fs
 from foldsense import ModelError
-from foldsense.dictionary import N_LABELS, JunctionDictionary, classify_junctions, decode_label
+from foldsense.dictionary import FOREST_FILES, N_LABELS, JunctionDictionary, classify_junctions, decode_label
 from foldsense.evaluate import EVAL_SEEDS, evaluate_junctions
 from foldsense.synth import make_scene
-from foldsense.training import FOREST_FILES, TrainingConfig, train_dictionary
+from foldsense.training import TrainingConfig, train_dictionary
 
 
 @pytest.fixture(scope="module")

@@ -267,12 +267,12 @@ def _place(folded: FoldedGarment, view: Polygon, rng: np.random.Generator) -> tu
     foot = folded.footprint
     c = np.array(foot.centroid.coords[0])
     scale = 1.0
+    room = view.buffer(0)
+    minx, miny, maxx, maxy = room.bounds
     for _ in range(40):
         angle = rng.uniform(0.0, 2.0 * np.pi)
         base = _rotation(angle, scale=scale) @ np.array([[1, 0, -c[0]], [0, 1, -c[1]], [0, 0, 1.0]])
         shape = affinity.affine_transform(foot, [base[0, 0], base[0, 1], base[1, 0], base[1, 1], base[0, 2], base[1, 2]])
-        room = view.buffer(0)
-        minx, miny, maxx, maxy = room.bounds
         sminx, sminy, smaxx, smaxy = shape.bounds
         for _ in range(30):
             t = rng.uniform([minx - sminx, miny - sminy], [maxx - smaxx, maxy - smaxy]) if (
