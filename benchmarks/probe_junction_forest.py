@@ -1,14 +1,13 @@
 """Exploratory: collect junction samples from training seeds and fit the paper's forest.
 
-    python benchmarks/probe_junction_forest.py [--scenes 160] [--cap 600] [--extended]
+    python benchmarks/probe_junction_forest.py [--scenes 160] [--cap 600] [--paper-only]
 
 Scenes use training seeds 0 … scenes-1; the first 75 % train, the rest test (split by scene).
 Training draws at most ``cap`` orderings per target. Prints, on the test scenes, the per-ordering
 accuracy (exact target: class and rotation), the class accuracy and the layer correspondence, over
 the dictionary's junctions (the paper's Table 1 measures those) and over every candidate including
-"none". ``--extended`` adds features beyond the paper's ten: distances over ``max_dx``, depth
-differences over the largest step, the three edges' outline flags, steps and relative lengths, and
-whether the triad sits on an outline corner. Not the deliverable of issue 3 (``foldsense train`` /
+"none". ``--paper-only`` restricts the forest to the paper's ten features (the default uses all
+of :data:`foldsense.junctions.FEATURE_NAMES`). Not the deliverable of issue 3 (``foldsense train`` /
 ``foldsense evaluate junctions``): a probe of where the features and the ground truth stand.
 """
 
@@ -21,36 +20,22 @@ import numpy as np
 from sklearn.ensemble import RandomForestClassifier
 
 from foldsense.dictionary import JUNCTION_CLASSES, decode_label, same_layer_positions
+from foldsense.junctions import PAPER_FEATURE_NAMES
 from foldsense.synth import make_scene
 from foldsense.truth import LabelledScene, label_scene
 
 
-def _features(labelled: LabelledScene, extended: bool) -> np.ndarray:
-    j, e = labelled.junctions, labelled.edges
-    f = j.features
-    if not extended:
-        return f.reshape(-1, f.shape[-1])
-    o = j.orderings()
-    ext = np.concatenate(
-        [
-            f[..., :3] / e.max_dx,
-            f[..., 3:6],
-            f[..., 6:] / np.maximum(np.abs(e.step[o]).max(axis=-1, keepdims=True), 1e-4),
-            e.outline[o].astype(float),
-            e.step[o] * 1000.0,
-            e.length[o] / e.max_dx,
-            np.repeat((j.triad_corner >= 0)[:, None, None], 3, axis=1).astype(float),
-        ],
-        axis=-1,
-    )
-    return ext.reshape(-1, ext.shape[-1])
+def _features(labelled: LabelledScene, paper_only: bool) -> np.ndarray:
+    f = labelled.junctions.features
+    f = f[..., : len(PAPER_FEATURE_NAMES)] if paper_only else f
+    return f.reshape(-1, f.shape[-1])
 
 
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--scenes", type=int, default=160)
     parser.add_argument("--cap", type=int, default=600, help="training orderings per target at most")
-    parser.add_argument("--extended", action=argparse.BooleanOptionalAction, default=False)
+    parser.add_argument("--paper-only", action="store_true", help="the paper's ten features only")
     args = parser.parse_args()
     xs, ys, seeds = [], [], []
     t0 = time.perf_counter()
@@ -58,7 +43,7 @@ def main() -> None:
         labelled = label_scene(make_scene(seed, n_folds=1 + seed % 2))
         if labelled is None:
             continue
-        xs.append(_features(labelled, args.extended))
+        xs.append(_features(labelled, args.paper_only))
         ys.append(labelled.targets.reshape(-1))
         seeds.append(np.full(labelled.targets.size, seed))
     x, y, s = np.nan_to_num(np.concatenate(xs)), np.concatenate(ys), np.concatenate(seeds)

@@ -76,6 +76,8 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate.add_argument("stage", choices=("depth", "junctions"), help="which stage")
     evaluate.add_argument("--n", type=int, default=100, help="number of held-out scenes (default 100)")
     evaluate.add_argument("--folds", type=int, choices=(0, 1, 2), default=1)
+    evaluate.add_argument("--model", type=Path, default=None,
+                          help="junction dictionary folder (default: the forests shipped with the package)")
 
     train = sub.add_parser("train", help="train the junction dictionary's two forests from training seeds")
     train.add_argument("--scenes", type=int, default=300, help="training scenes (default 300)")
@@ -83,6 +85,8 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--seed", type=int, default=0, help="the forests' random state (default 0)")
     train.add_argument("--trees", type=int, default=160, help="trees per forest (default 160, as the paper)")
     train.add_argument("--max-depth", type=int, default=20, help="tree depth (default 20, as the paper)")
+    train.add_argument("--features", choices=("extended", "paper"), default="extended",
+                       help="all junction features (default) or the paper's ten only")
     train.add_argument("--out", type=Path, default=None, help="model folder (default: the package's data/)")
     train.add_argument("--progress", action=argparse.BooleanOptionalAction, default=True)
 
@@ -115,12 +119,15 @@ def main(argv: list[str] | None = None) -> int:
             if args.stage == "depth":
                 print(evaluate_depth(args.n, n_folds=args.folds).markdown())
             else:
-                print(evaluate_junctions(args.n).markdown())
+                from .dictionary import JunctionDictionary
+
+                model = JunctionDictionary.load(args.model) if args.model else None
+                print(evaluate_junctions(args.n, dictionary=model).markdown())
         elif args.command == "train":
             from .training import TrainingConfig, train_dictionary
 
             config = TrainingConfig(scenes=args.scenes, first_seed=args.first_seed, seed=args.seed,
-                                    n_estimators=args.trees, max_depth=args.max_depth)
+                                    n_estimators=args.trees, max_depth=args.max_depth, features=args.features)
             out = args.out or Path(__file__).resolve().parent / "data"
             forests = train_dictionary(config, out, progress=args.progress)
             for name, forest in forests.items():

@@ -43,7 +43,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import ModelError
-from .junctions import FEATURE_NAMES
+from .junctions import FEATURE_NAMES, PAPER_FEATURE_NAMES
 
 __all__ = [
     "JUNCTION_CLASSES",
@@ -142,6 +142,8 @@ class PackedForest:
         The targets, ``0 … N_LABELS - 1``.
     metadata : dict
         Training configuration, library versions and figures; stored as JSON.
+    feature_names : tuple of str
+        The input columns: :data:`~foldsense.junctions.FEATURE_NAMES` or its first ten (the paper's).
     """
 
     feature: np.ndarray
@@ -153,16 +155,22 @@ class PackedForest:
     leaf_value: np.ndarray
     classes: np.ndarray
     metadata: dict = field(default_factory=dict)
+    feature_names: tuple = FEATURE_NAMES
     _child: np.ndarray = field(init=False, repr=False, compare=False)
     _split_feature: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
+        if tuple(self.feature_names) not in (FEATURE_NAMES, PAPER_FEATURE_NAMES):
+            raise ModelError(f"a forest over features {list(self.feature_names)} is not one this foldsense computes")
+        object.__setattr__(self, "feature_names", tuple(self.feature_names))
         # children interleaved (left, right) and leaves' features clamped to 0, for the traversal
         object.__setattr__(self, "_child", np.stack([self.left, self.right], axis=1).ravel().astype(np.intp))
         object.__setattr__(self, "_split_feature", np.maximum(self.feature, 0).astype(np.intp))
 
     @classmethod
-    def from_sklearn(cls, forest, metadata: dict | None = None, n_labels: int = N_LABELS) -> "PackedForest":
+    def from_sklearn(
+        cls, forest, metadata: dict | None = None, n_labels: int = N_LABELS, feature_names: tuple = FEATURE_NAMES
+    ) -> "PackedForest":
         """Pack a fitted ``sklearn.ensemble.RandomForestClassifier`` whose classes are targets 0…n_labels-1."""
         known = np.asarray(forest.classes_, dtype=np.int64)
         if known.min() < 0 or known.max() >= n_labels:
@@ -193,6 +201,7 @@ class PackedForest:
             feature=np.concatenate(feats), threshold=np.concatenate(thrs), left=np.concatenate(lefts),
             right=np.concatenate(rights), roots=np.asarray(roots, np.int32), leaf_index=np.concatenate(leaf_idx),
             leaf_value=np.concatenate(leaf_vals), classes=np.arange(n_labels, dtype=np.int64), metadata=dict(metadata or {}),
+            feature_names=tuple(feature_names),
         )
 
     @property
@@ -200,7 +209,7 @@ class PackedForest:
         return int(len(self.roots))
 
     def predict_proba(self, x: np.ndarray) -> np.ndarray:
-        """Class distributions (n, n_labels) for feature rows ``x`` (n, 10), averaged over the trees."""
+        """Class distributions (n, n_labels) for feature rows ``x`` (n, len(feature_names)), averaged over the trees."""
         x = np.asarray(x, dtype=np.float32).astype(np.float64)  # the split test scikit-learn makes
         n = len(x)
         if n == 0:
@@ -236,7 +245,7 @@ class PackedForest:
         header = {
             "format": "foldsense.PackedForest",
             "format_version": MODEL_FORMAT_VERSION,
-            "feature_names": list(FEATURE_NAMES),
+            "feature_names": list(self.feature_names),
             "n_labels": int(len(self.classes)),
             "sha256": self._digest(),
             "metadata": self.metadata,
@@ -263,13 +272,14 @@ class PackedForest:
             raise ModelError(f"{path.name} is not a foldsense forest file")
         if header.get("format_version") != MODEL_FORMAT_VERSION:
             raise ModelError(f"{path.name} has model format {header.get('format_version')}, this foldsense reads {MODEL_FORMAT_VERSION}")
-        if header.get("feature_names") != list(FEATURE_NAMES) or header.get("n_labels") != N_LABELS:
+        names = tuple(header.get("feature_names") or ())
+        if names not in (FEATURE_NAMES, PAPER_FEATURE_NAMES) or header.get("n_labels") != N_LABELS:
             raise ModelError(f"{path.name} was trained on other features or classes than this foldsense uses")
-        forest = cls(**arrays, metadata=header.get("metadata", {}))
+        forest = cls(**arrays, metadata=header.get("metadata", {}), feature_names=names)
         if forest._digest() != header.get("sha256"):
             raise ModelError(f"{path.name} does not match its recorded SHA-256: the file was changed")
         n = len(forest.feature)
-        if (forest.left.max(initial=-1) >= n) or (forest.right.max(initial=-1) >= n) or (forest.feature.max(initial=-1) >= len(FEATURE_NAMES)):
+        if (forest.left.max(initial=-1) >= n) or (forest.right.max(initial=-1) >= n) or (forest.feature.max(initial=-1) >= len(names)):
             raise ModelError(f"{path.name} has node indices out of range")
         return forest
 
@@ -350,7 +360,8 @@ def classify_junctions(junctions, /, dictionary: JunctionDictionary | None = Non
     per_ordering = np.zeros((t, 3, N_LABELS))
     for forest, sel in ((dictionary.all_junctions, ~corner), (dictionary.outline_junctions, corner)):
         if sel.any():
-            x = np.nan_to_num(junctions.features[sel]).reshape(-1, junctions.features.shape[-1])
+            f = junctions.features[sel][..., : len(forest.feature_names)]
+            x = np.nan_to_num(f).reshape(-1, f.shape[-1])
             per_ordering[sel] = forest.predict_proba(x).reshape(int(sel.sum()), 3, N_LABELS)
     # ordering k's target (c, r) is target (c, (r - k) mod 3) read from the first edge
     labels = np.arange(N_LABELS)

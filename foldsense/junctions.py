@@ -18,6 +18,17 @@ as displayed from an initial edge (:data:`FEATURE_NAMES`):
   (heights above the table, metres: a nearer side is *higher*, where the paper's depths are
   smaller); ``dD3 = D31 - D32`` likewise;
 * ``dD'2, dD'3`` — the same with table pixels at height 0.
+
+Beyond the paper, :data:`EXTENDED_FEATURE_NAMES` adds scale-free and per-edge features (the
+forests shipped with the package use them; ``PAPER_FEATURE_NAMES`` is the paper's ten, kept for
+the ablation):
+
+* ``l12/dx, l13/dx`` — the two distances over ``max_dx``;
+* ``s12, s23, s31`` — the three clockwise sector angles at the meeting point between consecutive
+  edges (radians, summing to 2π): unlike ``a12, a13`` they tell an L from an I whatever the order;
+* ``h1, h2, h3`` — each edge's depth step (near minus far side height, millimetres);
+* ``o1, o2, o3`` — each edge is an outline edge (its lower side is table), 0 or 1;
+* ``n1, n2, n3`` — each edge's length over ``max_dx``.
 """
 
 from __future__ import annotations
@@ -29,9 +40,26 @@ import numpy as np
 from .edges import Edges
 from .types import readonly
 
-__all__ = ["JunctionParams", "Junctions", "FEATURE_NAMES", "find_junctions", "triad_features"]
+__all__ = [
+    "JunctionParams",
+    "Junctions",
+    "FEATURE_NAMES",
+    "PAPER_FEATURE_NAMES",
+    "EXTENDED_FEATURE_NAMES",
+    "find_junctions",
+    "triad_features",
+]
 
-FEATURE_NAMES = ("l12", "l13", "dl23", "a12", "a13", "da23", "dD2", "dD3", "dD'2", "dD'3")
+PAPER_FEATURE_NAMES = ("l12", "l13", "dl23", "a12", "a13", "da23", "dD2", "dD3", "dD'2", "dD'3")
+"""The paper's ten features (Sect. 3.1)."""
+
+EXTENDED_FEATURE_NAMES = (
+    "l12/dx", "l13/dx", "s12", "s23", "s31", "h1", "h2", "h3", "o1", "o2", "o3", "n1", "n2", "n3",
+)
+"""Features added to the paper's ten (see the module docstring)."""
+
+FEATURE_NAMES = PAPER_FEATURE_NAMES + EXTENDED_FEATURE_NAMES
+"""Columns of :attr:`Junctions.features`: the paper's ten, then the extended ones."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -74,7 +102,7 @@ class Junctions:
         triad of an edge linked to two others.
     centre : (T, 2) float64
         Each triad's meeting point (pixels).
-    features : (T, 3, 10) float64
+    features : (T, 3, F) float64
         :data:`FEATURE_NAMES` of each triad in its three orderings: ordering k starts from
         ``triads[:, k]`` and goes on clockwise.
     params : JunctionParams
@@ -170,7 +198,7 @@ def _angle_at(vertex: np.ndarray, p: np.ndarray, r: np.ndarray) -> np.ndarray:
 
 
 def triad_features(edges: Edges, triads: np.ndarray, centre: np.ndarray, l_min: float) -> np.ndarray:
-    """The ten features of every triad in its three cyclic orderings, shape (T, 3, 10).
+    """:data:`FEATURE_NAMES` of every triad in its three cyclic orderings, shape (T, 3, F).
 
     Parameters
     ----------
@@ -214,7 +242,23 @@ def triad_features(edges: Edges, triads: np.ndarray, centre: np.ndarray, l_min: 
     dd3 = side_difference(2, edges.near_height, edges.far_height, False)
     dd2m = side_difference(1, edges.near_height_masked, edges.far_height_masked, True)
     dd3m = side_difference(2, edges.near_height_masked, edges.far_height_masked, False)
-    return np.stack([l12, l13, l12 - l13, a12, a13, a12 - a13, dd2, dd3, dd2m, dd3m], axis=-1)
+    paper = [l12, l13, l12 - l13, a12, a13, a12 - a13, dd2, dd3, dd2m, dd3m]
+
+    # the direction of each edge away from the meeting point; clockwise sector angles between them
+    far = np.where(
+        (np.hypot(*(seg[..., 0, :] - c[:, :, None, :]).transpose(3, 0, 1, 2))
+         <= np.hypot(*(seg[..., 1, :] - c[:, :, None, :]).transpose(3, 0, 1, 2)))[..., None],
+        seg[..., 1, :], seg[..., 0, :],
+    )  # (T, 3, 3, 2)
+    theta = np.arctan2(far[..., 1] - c[:, :, None, 1], far[..., 0] - c[:, :, None, 0])
+    sector = (np.roll(theta, -1, axis=-1) - theta) % (2 * np.pi)  # edge k → edge k+1, clockwise
+    scale = max(float(edges.max_dx), 1.0)
+    step_mm = 1e3 * edges.step[order]
+    outline = edges.outline[order].astype(np.float64)
+    rel_length = edges.length[order] / scale
+    extended = [l12 / scale, l13 / scale, *np.moveaxis(sector, -1, 0), *np.moveaxis(step_mm, -1, 0),
+                *np.moveaxis(outline, -1, 0), *np.moveaxis(rel_length, -1, 0)]
+    return np.stack(paper + extended, axis=-1)
 
 
 def find_junctions(edges: Edges, /, params: JunctionParams = JunctionParams()) -> Junctions:

@@ -19,6 +19,7 @@ from tqdm import tqdm
 from . import __version__
 from .dictionary import FOREST_FILES, PackedForest
 from .evaluate import TRAIN_SEEDS
+from .junctions import FEATURE_NAMES, PAPER_FEATURE_NAMES
 from .synth import make_scene
 from .truth import label_scene
 
@@ -41,6 +42,8 @@ class TrainingConfig:
         At most this many orderings per forest target (the paper used 200 examples per type).
     seed : int
         The forests' random state.
+    features : {"extended", "paper"}
+        All of :data:`~foldsense.junctions.FEATURE_NAMES`, or the paper's ten only (the ablation).
     """
 
     scenes: int = 300
@@ -49,8 +52,11 @@ class TrainingConfig:
     max_depth: int = 20
     cap_per_target: int = 600
     seed: int = 0
+    features: str = "extended"
 
     def __post_init__(self) -> None:
+        if self.features not in ("extended", "paper"):
+            raise ValueError(f"features must be 'extended' or 'paper', not {self.features!r}")
         last = self.first_seed + self.scenes - 1
         if self.first_seed not in TRAIN_SEEDS or last not in TRAIN_SEEDS:
             raise ValueError(f"training seeds {self.first_seed}..{last} leave the training range {TRAIN_SEEDS}")
@@ -62,7 +68,7 @@ class Samples:
 
     Attributes
     ----------
-    x : (S, 10) float64
+    x : (S, F) float64
         :data:`~foldsense.junctions.FEATURE_NAMES`.
     y : (S,) int64
         Forest targets.
@@ -91,7 +97,7 @@ def collect_samples(seeds, *, progress: bool = True) -> Samples:
         outs.append(np.repeat(j.triad_corner >= 0, 3))
         ss.append(np.full(labelled.targets.size, int(seed)))
     if not xs:
-        return Samples(np.zeros((0, 10)), np.zeros(0, np.int64), np.zeros(0, bool), np.zeros(0, np.int64))
+        return Samples(np.zeros((0, len(FEATURE_NAMES))), np.zeros(0, np.int64), np.zeros(0, bool), np.zeros(0, np.int64))
     return Samples(np.nan_to_num(np.concatenate(xs)), np.concatenate(ys), np.concatenate(outs), np.concatenate(ss))
 
 
@@ -104,11 +110,14 @@ def _fit(samples: Samples, select: np.ndarray, config: TrainingConfig, metadata:
         rows = np.flatnonzero(select & (samples.y == target))
         idx.append(rng.choice(rows, min(config.cap_per_target, len(rows)), replace=False))
     idx = np.sort(np.concatenate(idx))
+    names = FEATURE_NAMES if config.features == "extended" else PAPER_FEATURE_NAMES
     forest = RandomForestClassifier(
         n_estimators=config.n_estimators, max_depth=config.max_depth, random_state=config.seed, n_jobs=1
-    ).fit(samples.x[idx], samples.y[idx])
+    ).fit(samples.x[idx][:, : len(names)], samples.y[idx])
     counts = np.bincount(samples.y[idx], minlength=1).tolist()
-    return PackedForest.from_sklearn(forest, {**metadata, "training_rows": int(len(idx)), "rows_per_target": counts})
+    return PackedForest.from_sklearn(
+        forest, {**metadata, "training_rows": int(len(idx)), "rows_per_target": counts}, feature_names=names
+    )
 
 
 def train_dictionary(config: TrainingConfig = TrainingConfig(), out_dir: str | Path | None = None, *, progress: bool = True) -> dict[str, PackedForest]:

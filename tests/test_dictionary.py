@@ -87,3 +87,36 @@ def test_classes_outside_the_targets_are_refused():
     forest = RandomForestClassifier(n_estimators=2, random_state=0).fit(x, np.where(x[:, 0] > 0, 25, 0))
     with pytest.raises(ModelError, match="not dictionary targets"):
         PackedForest.from_sklearn(forest)
+
+
+def test_a_paper_feature_forest_reads_the_first_ten_columns(fitted, tmp_path, scene_one_fold):
+    import foldsense as fs
+    from foldsense.dictionary import JunctionDictionary, classify_junctions
+    from foldsense.junctions import PAPER_FEATURE_NAMES
+
+    forest, _ = fitted
+    packed = PackedForest.from_sklearn(forest, feature_names=PAPER_FEATURE_NAMES)
+    back = PackedForest.load(packed.save(tmp_path / "paper.npz"))
+    assert back.feature_names == PAPER_FEATURE_NAMES
+    junctions = fs.find_junctions(fs.detect_edges(fs.prepare_depth(scene_one_fold.depth)))
+    assert junctions.features.shape[-1] > 10 and len(junctions.triads)
+    beliefs = classify_junctions(junctions, JunctionDictionary(back, back))
+    per_ordering = back.predict_proba(junctions.features[:, 0, :10])  # ordering 0 needs no turning
+    assert np.isclose(beliefs.proba.sum(axis=1), 1.0).all()
+    # ordering 0 contributes a third of the averaged distribution, unturned
+    assert (beliefs.proba >= per_ordering / 3 - 1e-6).all()
+
+
+def test_a_forest_over_unknown_features_is_refused(fitted, tmp_path):
+    forest, _ = fitted
+    path = PackedForest.from_sklearn(forest).save(tmp_path / "forest.npz")
+
+    def rename(arrays):
+        header = json.loads(str(arrays["header"]))
+        header["feature_names"] = ["x%d" % i for i in range(10)]
+        arrays["header"] = np.array(json.dumps(header))
+
+    with pytest.raises(ModelError, match="other features"):
+        PackedForest.load(_rewrite(path, tmp_path / "renamed.npz", rename))
+    with pytest.raises(ModelError, match="not one this foldsense computes"):
+        PackedForest.from_sklearn(forest, feature_names=("x",) * 10)

@@ -71,7 +71,7 @@ def test_feature_values_on_a_constructed_triad():
     ]
     edges = _edges(
         segs, near=[0.012, 0.010, 0.008], far=[0.0, 0.005, 0.002],
-        near_m=[0.012, 0.010, 0.008], far_m=[0.0, 0.0, 0.0],
+        near_m=[0.012, 0.010, 0.008], far_m=[0.0, 0.0, 0.0], outline=[True, False, False],
     )
     j = find_junctions(edges)
     assert len(j.triads) == 1
@@ -96,6 +96,16 @@ def test_feature_values_on_a_constructed_triad():
     assert f["dD3"] == pytest.approx(-0.006)
     assert f["dD'2"] == pytest.approx(0.010)
     assert f["dD'3"] == pytest.approx(-0.008)
+    # extended: distances over max_dx = 120; clockwise sectors between the directions away from the
+    # centre (100, 101): e1 west, tilted up by atan(1/60), e2 east tilted up likewise, e3 south
+    assert f["l12/dx"] == pytest.approx(4.0 / 120) and f["l13/dx"] == pytest.approx(np.sqrt(13) / 120)
+    tilt = np.arctan2(1, 60)
+    assert f["s12"] == pytest.approx(np.pi - 2 * tilt)
+    assert f["s23"] == pytest.approx(np.pi / 2 + tilt)
+    assert f["s31"] == pytest.approx(np.pi / 2 + tilt)
+    assert [f["h1"], f["h2"], f["h3"]] == pytest.approx([12.0, 5.0, 6.0])
+    assert [f["o1"], f["o2"], f["o3"]] == [1.0, 0.0, 0.0]
+    assert [f["n1"], f["n2"], f["n3"]] == pytest.approx([58 / 120, 58 / 120, 57 / 120])
     # the three orderings are rotations of each other
     assert {tuple(o) for o in j.orderings()[0].tolist()} == {(1, 2, 0), (2, 0, 1), (0, 1, 2)}
 
@@ -114,6 +124,6 @@ def test_on_a_synthetic_scene(scene_one_fold):
     edges = detect_edges(fs.prepare_depth(scene_one_fold.depth))
     j = find_junctions(edges)
     assert len(j.corners) >= 3 and len(j.triads) >= 1
-    assert j.features.shape == (len(j.triads), 3, 10) and np.isfinite(j.features).all()
+    assert j.features.shape == (len(j.triads), 3, len(FEATURE_NAMES)) and np.isfinite(j.features).all()
     assert (j.triads < len(edges)).all()
     assert "Junctions(" in repr(j)
