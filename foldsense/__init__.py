@@ -11,6 +11,9 @@ from .depth import DepthParams, as_depth_metres, fit_table_plane, load_depth, pr
 from .edges import EdgeParams, Edges, detect_edges
 from .junctions import FEATURE_NAMES, JunctionParams, Junctions, find_junctions
 from .dictionary import JUNCTION_CLASSES, JunctionBeliefs, JunctionDictionary, classify_junctions
+from .axis import AxisModel, axis_candidates, select_axes
+from .search import search_upper_layer
+from .analysis import LABEL_NAMES, Analysis, analyze
 from .errors import *  # noqa: F403
 from .types import KINECT, DepthFrame, Intrinsics, Label, TablePlane
 
@@ -39,5 +42,12 @@ __all__ = [
     "JunctionBeliefs",
     "JunctionDictionary",
     "classify_junctions",
+    "AxisModel",
+    "axis_candidates",
+    "select_axes",
+    "search_upper_layer",
+    "LABEL_NAMES",
+    "Analysis",
+    "analyze",
     *errors.__all__,
 ]

@@ -20,6 +20,7 @@ __all__ = [
     "DepthFileError",
     "ModelError",
     "SpecError",
+    "MethodError",
 ]
 
 
@@ -69,3 +70,7 @@ class ModelError(FoldsenseError):
 
 class SpecError(FoldsenseError, ValueError):
     """A factor-graph specification is malformed."""
+
+
+class MethodError(FoldsenseError, ValueError):
+    """An unknown inference method, or a bad ``n_folds``, asked of :func:`foldsense.analyze`."""

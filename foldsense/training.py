@@ -18,12 +18,23 @@ from tqdm import tqdm
 
 from . import __version__
 from .dictionary import FOREST_FILES, PackedForest
+from .errors import ModelError
 from .evaluate import TRAIN_SEEDS
 from .junctions import FEATURE_NAMES, PAPER_FEATURE_NAMES
 from .synth import make_scene
 from .truth import label_scene
 
-__all__ = ["TrainingConfig", "Samples", "collect_samples", "train_dictionary"]
+__all__ = [
+    "TrainingConfig",
+    "Samples",
+    "collect_samples",
+    "train_dictionary",
+    "AxisTrainingConfig",
+    "collect_axis_samples",
+    "train_axis_model",
+    "axis_truth",
+    "garment_extent_px",
+]
 
 
 @dataclass(frozen=True, slots=True)
@@ -143,3 +154,130 @@ def train_dictionary(config: TrainingConfig = TrainingConfig(), out_dir: str | P
         for name, forest in forests.items():
             forest.save(Path(out_dir) / FOREST_FILES[name])
     return forests
+
+
+# --- the axis SVM ------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class AxisTrainingConfig:
+    """How the shipped axis SVM is made.
+
+    Attributes
+    ----------
+    scenes : int
+        Training scenes, seeds ``first_seed …``; folds cycle 0, 1, 2 (unfolded garments give
+        the SVM its negatives for an unknown fold count).
+    first_seed : int
+        In :data:`~foldsense.evaluate.TRAIN_SEEDS`, and apart from the dictionary's training seeds,
+        so the forests' readings are those of unseen scenes.
+    c_grid : tuple of float
+        SVM regularisation values tried by 5-fold cross-validation grouped by scene.
+    degree : int
+        The polynomial kernel's degree (the paper's 5).
+    match_frac : float
+        A candidate is a true axis when its Hausdorff distance to one is at most this fraction of
+        the garment's horizontal extent (the evaluation's criterion).
+    seed : int
+    """
+
+    scenes: int = 300
+    first_seed: int = 100_000
+    c_grid: tuple = (0.1, 1.0, 10.0)
+    degree: int = 5
+    match_frac: float = 0.07
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        last = self.first_seed + self.scenes - 1
+        if self.first_seed not in TRAIN_SEEDS or last not in TRAIN_SEEDS:
+            raise ValueError(f"training seeds {self.first_seed}..{last} leave the training range {TRAIN_SEEDS}")
+
+
+def garment_extent_px(mask: np.ndarray) -> float:
+    """Horizontal extent (pixels) of a garment mask: the paper's ``max_dx``."""
+    cols = np.flatnonzero(np.asarray(mask).any(axis=0))
+    return float(cols[-1] - cols[0] + 1) if cols.size else 0.0
+
+
+def axis_truth(segments: np.ndarray, true_axes: np.ndarray, tolerance_px: float) -> np.ndarray:
+    """Whether each candidate segment lies within ``tolerance_px`` (Hausdorff) of a true axis."""
+    from .axis import segment_hausdorff
+
+    return np.array([any(segment_hausdorff(s, a) <= tolerance_px for a in true_axes) for s in segments], bool)
+
+
+def collect_axis_samples(seeds, *, match_frac: float = 0.07, progress: bool = True) -> Samples:
+    """Axis candidates of one scene per seed (folds cycle 0, 1, 2), their features and truth."""
+    from .axis import AXIS_FEATURE_NAMES, axis_candidates
+    from .depth import prepare_depth
+    from .dictionary import classify_junctions
+    from .edges import detect_edges
+    from .errors import FoldsenseError
+    from .junctions import find_junctions
+
+    xs, ys, ss = [], [], []
+    for seed in tqdm(list(seeds), desc="scenes", unit="scene", disable=not progress):
+        scene = make_scene(int(seed), n_folds=int(seed) % 3)
+        try:
+            frame = prepare_depth(scene.depth, intrinsics=scene.intrinsics)
+        except FoldsenseError:
+            continue
+        edges = detect_edges(frame)
+        junctions = find_junctions(edges)
+        cand = axis_candidates(edges, junctions, classify_junctions(junctions))
+        if len(cand) == 0:
+            continue
+        xs.append(cand.features)
+        ys.append(axis_truth(cand.segment, scene.axes, match_frac * garment_extent_px(scene.garment_mask)).astype(np.int64))
+        ss.append(np.full(len(cand), int(seed)))
+    if not xs:
+        return Samples(np.zeros((0, len(AXIS_FEATURE_NAMES))), np.zeros(0, np.int64), np.zeros(0, bool), np.zeros(0, np.int64))
+    y = np.concatenate(ys)
+    return Samples(np.concatenate(xs), y, np.zeros(len(y), bool), np.concatenate(ss))
+
+
+def train_axis_model(config: AxisTrainingConfig = AxisTrainingConfig(), out_dir: str | Path | None = None, *, progress: bool = True):
+    """Fit the axis SVM (5-fold cross-validation of C, grouped by scene) and optionally save it.
+
+    Returns the :class:`~foldsense.axis.AxisModel`; its metadata holds the training config, the
+    chosen C and the cross-validated F1.
+    """
+    from sklearn.calibration import CalibratedClassifierCV
+    from sklearn.model_selection import GridSearchCV, GroupKFold
+    from sklearn.pipeline import make_pipeline
+    from sklearn.preprocessing import StandardScaler
+    from sklearn.svm import SVC
+
+    from .axis import AXIS_MODEL_FILE, AxisModel
+
+    samples = collect_axis_samples(range(config.first_seed, config.first_seed + config.scenes),
+                                   match_frac=config.match_frac, progress=progress)
+    if len(np.unique(samples.y)) < 2:
+        raise ValueError("the training scenes gave no axis candidates of both kinds")
+    # Platt probabilities by a sigmoid fitted on held-out folds (what SVC(probability=True) did)
+    svm = CalibratedClassifierCV(SVC(kernel="poly", degree=config.degree, class_weight="balanced"),
+                                 method="sigmoid", ensemble=False, cv=5)
+    pipe = make_pipeline(StandardScaler(), svm)
+    search = GridSearchCV(pipe, {"calibratedclassifiercv__estimator__C": list(config.c_grid)}, scoring="f1",
+                          cv=GroupKFold(n_splits=5), n_jobs=1)
+    search.fit(samples.x, samples.y, groups=samples.seed)
+    steps = search.best_estimator_.named_steps
+    scaler, calibrated = steps["standardscaler"], steps["calibratedclassifiercv"]
+    metadata = {
+        "training_config": asdict(config),
+        "best_C": float(search.best_params_["calibratedclassifiercv__estimator__C"]),
+        "cv_f1": float(search.best_score_),
+        "candidates": int(len(samples.y)),
+        "true_axes": int(samples.y.sum()),
+        "foldsense": __version__,
+        "scikit_learn": sklearn.__version__,
+    }
+    model = AxisModel.from_sklearn(scaler, calibrated, metadata)
+    # the packed model must agree with scikit-learn on the training rows
+    expected = search.best_estimator_.predict_proba(samples.x)[:, 1]
+    if not np.allclose(model.probability(samples.x), expected, atol=1e-6):
+        raise ModelError("the packed axis SVM disagrees with scikit-learn")
+    if out_dir is not None:
+        model.save(Path(out_dir) / AXIS_MODEL_FILE)
+    return model

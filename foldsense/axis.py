@@ -1,0 +1,487 @@
+"""Stage 5: fold axes from the classified outline corners (paper, Sect. 5.1).
+
+Every outline corner (two consecutive outline edges, :attr:`Junctions.corners`) gets a type: with
+no interior edge it is an **L** or an **I** by its angle; with one or more, the most probable
+reading of the outline forest among its triads (arrow, T, or L/I + noise, which are an L or I
+again). An **axis candidate** is a run of consecutive outline edges that
+
+1. starts at a corner read as an arrow whose axis edge is the run's first edge, or an L;
+2. ends at a corner read as an arrow whose axis edge is the run's last edge, or an L;
+3. passes only T or I corners in between.
+
+The paper states rules 1–2 as "arrow-1 or L" / "arrow-2 or L" with the axis drawn horizontally;
+here the orientation of the edges (the garment on their left) fixes which end is which, and the
+arrow's own reading names its axis edge, so the rule holds whatever the chirality convention.
+Candidates are ranked by an SVM (polynomial kernel of degree 5, Platt probabilities) on the
+paper's four features (:data:`AXIS_FEATURE_NAMES`). With a known number of folds k the top k are
+taken; with an unknown number every candidate is classified on its own. Candidates sharing an
+edge with a better one are dropped.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .dictionary import JUNCTION_CLASSES, JunctionBeliefs, decode_label
+from .edges import Edges
+from .errors import ModelError
+from .junctions import Junctions
+
+__all__ = [
+    "CORNER_TYPES",
+    "AXIS_FEATURE_NAMES",
+    "CornerReading",
+    "AxisCandidates",
+    "Axes",
+    "AxisModel",
+    "read_corners",
+    "outline_successors",
+    "axis_candidates",
+    "select_axes",
+    "segment_hausdorff",
+]
+
+CORNER_TYPES = ("L", "I", "arrow", "T")
+"""What an outline corner is read as."""
+
+AXIS_FEATURE_NAMES = ("N_ar", "W_r", "L_a", "N_c", "P_ar", "H_r", "S")
+"""The SVM's inputs. The paper's four: arrows at the candidate's ends (0–2); its mean depth step
+over the largest candidate's; the distance between its ends over ``max_dx``; arrows at the ends of
+other candidates. Three more: the summed probability of the arrow readings at its ends; its mean
+near-side height over the median of all outline edges' (a fold stands two layers high); the
+largest distance of its run's corners from the straight segment, over the segment's length (an
+axis is straight)."""
+
+_CID = {name: i for i, name in enumerate(JUNCTION_CLASSES)}
+_STRAIGHT_DEG = 150.0  # a two-edge corner at least this open is an I
+
+
+@dataclass(frozen=True, slots=True)
+class CornerReading:
+    """The type of every outline corner.
+
+    Attributes
+    ----------
+    kind : (C,) int64
+        Index into :data:`CORNER_TYPES`.
+    triad : (C,) int64
+        The corner triad the reading comes from, -1 for a bare two-edge corner.
+    axis_edge : (C,) int64
+        For an arrow: the edge its reading names as the axis; -1 otherwise.
+    upper_edge : (C,) int64
+        For an arrow: the edge it names as the flap's (upper layer's) edge; -1 otherwise.
+    probability : (C,) float64
+        Probability of the reading (1 for a bare corner).
+    tip : (C, 2) float64
+        The corner point (pixels): midway between the first edge's end and the second's start.
+    """
+
+    kind: np.ndarray
+    triad: np.ndarray
+    axis_edge: np.ndarray
+    upper_edge: np.ndarray
+    probability: np.ndarray
+    tip: np.ndarray
+
+
+def _corner_angle_deg(edges: Edges, corners: np.ndarray) -> np.ndarray:
+    """Angle at each corner between its two edges, 180° for a straight continuation."""
+    s = edges.segments
+    u = s[corners[:, 0], 0] - s[corners[:, 0], 1]  # back along the first edge
+    v = s[corners[:, 1], 1] - s[corners[:, 1], 0]  # on along the second
+    cos = (u * v).sum(-1) / np.maximum(np.hypot(u[:, 0], u[:, 1]) * np.hypot(v[:, 0], v[:, 1]), 1e-12)
+    return np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+
+
+def read_corners(edges: Edges, junctions: Junctions, beliefs: JunctionBeliefs) -> CornerReading:
+    """Type every outline corner by the outline forest's reading of its triads.
+
+    Parameters
+    ----------
+    edges : Edges
+    junctions : Junctions
+    beliefs : JunctionBeliefs
+        The dictionary's reading of ``junctions.triads``.
+
+    Returns
+    -------
+    CornerReading
+    """
+    corners = junctions.corners
+    c = len(corners)
+    straight = _corner_angle_deg(edges, corners) >= _STRAIGHT_DEG if c else np.zeros(0, bool)
+    kind = np.where(straight, CORNER_TYPES.index("I"), CORNER_TYPES.index("L")).astype(np.int64)
+    triad = np.full(c, -1, np.int64)
+    axis_edge = np.full(c, -1, np.int64)
+    upper_edge = np.full(c, -1, np.int64)
+    probability = np.ones(c)
+    tip = (0.5 * (edges.segments[corners[:, 0], 1] + edges.segments[corners[:, 1], 0])) if c else np.zeros((0, 2))
+    owners = np.flatnonzero(junctions.triad_corner >= 0)
+    if len(owners):
+        proba = beliefs.proba[owners]
+        label = np.argmax(proba, axis=1)
+        best_p = proba[np.arange(len(owners)), label]
+        cls, rot = decode_label(label)
+        # a corner with several interior edges keeps its most probable reading
+        order = np.argsort(-best_p, kind="stable")
+        seen = np.zeros(c, bool)
+        for k in order:
+            t = owners[k]
+            ci = junctions.triad_corner[t]
+            if seen[ci]:
+                continue
+            seen[ci] = True
+            name = JUNCTION_CLASSES[cls[k]]
+            tri = junctions.triads[t]
+            if name in ("arrow-1", "arrow-2"):
+                # canonical order: arrow-1 = (axis, upper, lower), arrow-2 = (axis, lower, upper);
+                # the triad's first edge sits at canonical position r, so canonical p is triad
+                # position (p - r) mod 3
+                axis_pos = (0 - rot[k]) % 3
+                upper_pos = ((1 if name == "arrow-1" else 2) - rot[k]) % 3
+                a = int(tri[axis_pos])
+                if a in corners[ci]:  # an arrow's axis is an outline edge of its corner
+                    kind[ci] = CORNER_TYPES.index("arrow")
+                    axis_edge[ci], upper_edge[ci] = a, int(tri[upper_pos])
+                    triad[ci], probability[ci] = t, best_p[k]
+            elif name in ("T-1", "T-2"):
+                kind[ci] = CORNER_TYPES.index("T")
+                triad[ci], probability[ci] = t, best_p[k]
+            else:  # none, L + noise, I + noise: the corner is what its angle says
+                triad[ci], probability[ci] = t, best_p[k]
+    return CornerReading(kind, triad, axis_edge, upper_edge, probability, tip)
+
+
+def outline_successors(edges: Edges, junctions: Junctions) -> np.ndarray:
+    """For every edge, the index of the corner leaving it along the outline (-1 if none).
+
+    An outline edge may start more than one corner (a nearby fragment); the corner whose second
+    edge starts nearest the first edge's end is the outline's continuation.
+    """
+    corners = junctions.corners
+    succ = np.full(len(edges), -1, np.int64)
+    if len(corners) == 0:
+        return succ
+    gap = np.hypot(*(edges.segments[corners[:, 0], 1] - edges.segments[corners[:, 1], 0]).T)
+    for k in np.argsort(-gap):  # nearest last, so it wins
+        succ[corners[k, 0]] = k
+    return succ
+
+
+@dataclass(frozen=True, slots=True)
+class AxisCandidates:
+    """Every run of outline edges the axis rules admit, with the SVM's features.
+
+    Attributes
+    ----------
+    edges : tuple of tuple of int
+        Each candidate's outline edges, in outline order.
+    start_corner, end_corner : (A,) int64
+        The corners at its two ends (indices into ``junctions.corners``).
+    segment : (A, 2, 2) float64
+        From the start corner's tip to the end corner's tip (pixels).
+    features : (A, 4) float64
+        :data:`AXIS_FEATURE_NAMES`.
+    corners : CornerReading
+    """
+
+    edges: tuple
+    start_corner: np.ndarray
+    end_corner: np.ndarray
+    segment: np.ndarray
+    features: np.ndarray
+    corners: CornerReading
+
+    def __len__(self) -> int:
+        return len(self.edges)
+
+
+def axis_candidates(
+    edges: Edges, junctions: Junctions, beliefs: JunctionBeliefs, *, max_run: int = 8
+) -> AxisCandidates:
+    """Axis candidates by the rules of Sect. 5.1, and their SVM features.
+
+    Parameters
+    ----------
+    edges, junctions, beliefs
+        The outputs of the edge, junction and dictionary stages.
+    max_run : int
+        Longest run of outline edges one candidate may span.
+    """
+    reading = read_corners(edges, junctions, beliefs)
+    corners = junctions.corners
+    succ = outline_successors(edges, junctions)
+    arrow, ell, eye = CORNER_TYPES.index("arrow"), CORNER_TYPES.index("L"), CORNER_TYPES.index("I")
+    passable = np.isin(reading.kind, [CORNER_TYPES.index("T"), CORNER_TYPES.index("I")])
+
+    def may_start(c: int, first: int) -> bool:
+        return reading.kind[c] in (ell, eye) or (reading.kind[c] == arrow and reading.axis_edge[c] == first)
+
+    def may_end(c: int, last: int) -> bool:
+        return reading.kind[c] in (ell, eye) or (reading.kind[c] == arrow and reading.axis_edge[c] == last)
+
+    # an outline edge no corner leads into (a gap in the outline) may start a run, one no corner
+    # leaves may end it: a missed junction is more likely than a missing axis
+    has_pred = np.zeros(len(edges), bool)
+    has_pred[corners[:, 1]] = True
+    openings = [(-1, int(i)) for i in np.flatnonzero(edges.outline & ~has_pred)]
+    runs, starts, ends, segs = [], [], [], []
+    for s, first in [(int(k), int(corners[k, 1])) for k in range(len(corners))] + openings:
+        if s >= 0 and not may_start(s, first):
+            continue
+        start_tip = reading.tip[s] if s >= 0 else edges.segments[first, 0]
+        run = [first]
+        while len(run) <= max_run:
+            c = int(succ[run[-1]])
+            if c < 0 or may_end(c, run[-1]):
+                runs.append(tuple(run))
+                starts.append(s)
+                ends.append(c)
+                segs.append([start_tip, reading.tip[c] if c >= 0 else edges.segments[run[-1], 1]])
+            if c < 0:
+                break
+            nxt = int(corners[c, 1])
+            if not passable[c] or nxt in run:
+                break
+            run.append(nxt)
+    starts_a, ends_a = np.asarray(starts, np.int64), np.asarray(ends, np.int64)
+    segment = np.asarray(segs, float).reshape(-1, 2, 2)
+    features = _axis_features(edges, reading, runs, starts_a, ends_a, segment)
+    return AxisCandidates(tuple(runs), starts_a, ends_a, segment, features, reading)
+
+
+def _axis_features(edges, reading, runs, starts, ends, segment) -> np.ndarray:
+    a = len(runs)
+    if a == 0:
+        return np.zeros((0, len(AXIS_FEATURE_NAMES)))
+    arrow = CORNER_TYPES.index("arrow")
+    kind = np.append(reading.kind, -1)  # index -1 (an open end) reads the sentinel
+    is_arrow_start = kind[starts] == arrow
+    is_arrow_end = kind[ends] == arrow
+    n_ar = is_arrow_start.astype(float) + is_arrow_end
+    step = edges.step
+    length = edges.length
+    width = np.array([np.average(step[list(r)], weights=np.maximum(length[list(r)], 1e-9)) for r in runs])
+    w_r = width / max(float(width.max()), 1e-9)
+    l_a = np.hypot(*(segment[:, 1] - segment[:, 0]).T) / max(float(edges.max_dx), 1.0)
+    # arrows at the ends of the other candidates (each corner counted once)
+    arrow_corners = set(starts[is_arrow_start].tolist()) | set(ends[is_arrow_end].tolist())
+    own = [{int(s), int(e)} & arrow_corners for s, e in zip(starts, ends, strict=True)]
+    n_c = np.array([len(arrow_corners - o) for o in own], float)
+    prob = np.append(reading.probability, 0.0)
+    p_ar = np.where(is_arrow_start, prob[starts], 0.0) + np.where(is_arrow_end, prob[ends], 0.0)
+    near = edges.near_height
+    reference = max(float(np.median(near[edges.outline])) if edges.outline.any() else 0.0, 1e-4)
+    h_r = np.array([np.average(near[list(r)], weights=np.maximum(length[list(r)], 1e-9)) for r in runs]) / reference
+    straight = np.zeros(a)
+    for k, r in enumerate(runs):
+        if len(r) > 1:
+            pts = edges.segments[list(r), 0][1:]  # the run's inner corners
+            d = segment[k, 1] - segment[k, 0]
+            norm = max(float(np.hypot(*d)), 1e-9)
+            rel = pts - segment[k, 0]
+            straight[k] = float(np.abs(rel[:, 0] * d[1] - rel[:, 1] * d[0]).max()) / norm**2
+    return np.stack([n_ar, w_r, l_a, n_c, p_ar, h_r, straight], axis=1)
+
+
+def segment_hausdorff(a: np.ndarray, b: np.ndarray) -> float:
+    """Symmetric Hausdorff distance between two segments ((x1, y1), (x2, y2)), pixels.
+
+    For segments it is reached at an end, so the larger of the four end-to-segment distances.
+    """
+    a, b = np.asarray(a, float), np.asarray(b, float)
+
+    def point_to_segment(p, s):
+        d = s[1] - s[0]
+        u = np.clip(np.dot(p - s[0], d) / max(float(np.dot(d, d)), 1e-12), 0.0, 1.0)
+        return float(np.hypot(*(p - s[0] - u * d)))
+
+    return max(point_to_segment(a[0], b), point_to_segment(a[1], b), point_to_segment(b[0], a), point_to_segment(b[1], a))
+
+
+# --- the SVM, as plain arrays ----------------------------------------------------------------------
+
+AXIS_MODEL_VERSION = 1
+_SVM_ARRAYS = ("mean", "scale", "support_vectors", "dual_coef")
+_SVM_SCALARS = ("intercept", "gamma", "coef0", "degree", "prob_a", "prob_b")
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class AxisModel:
+    """The axis SVM (polynomial kernel, Platt probabilities) as plain arrays: safe to store.
+
+    ``P(axis | x) = 1 / (1 + exp(prob_a · f(z) + prob_b))`` with ``z = (x - mean) / scale`` and
+    ``f(z) = Σ_i dual_coef_i (gamma ⟨sv_i, z⟩ + coef0)^degree + intercept``, the decision value of
+    scikit-learn's ``SVC`` for the "axis" class.
+    """
+
+    mean: np.ndarray
+    scale: np.ndarray
+    support_vectors: np.ndarray
+    dual_coef: np.ndarray
+    intercept: float
+    gamma: float
+    coef0: float
+    degree: int
+    prob_a: float
+    prob_b: float
+    metadata: dict = field(default_factory=dict)
+
+    @classmethod
+    def from_sklearn(cls, scaler, calibrated, metadata: dict | None = None) -> "AxisModel":
+        """Pack a fitted ``StandardScaler`` and ``CalibratedClassifierCV(SVC(kernel="poly"),
+        method="sigmoid", ensemble=False)`` over the classes 0 (edge) and 1 (axis)."""
+        inner = calibrated.calibrated_classifiers_
+        if len(inner) != 1 or list(calibrated.classes_) != [0, 1]:
+            raise ModelError("the axis SVM must be one sigmoid-calibrated SVC over the classes 0 (edge) and 1 (axis)")
+        svc, platt = inner[0].estimator, inner[0].calibrators[0]
+        if svc.kernel != "poly":
+            raise ModelError("the axis SVM must have a polynomial kernel")
+        return cls(
+            mean=np.asarray(scaler.mean_, float), scale=np.asarray(scaler.scale_, float),
+            support_vectors=np.asarray(svc.support_vectors_, float), dual_coef=np.asarray(svc.dual_coef_[0], float),
+            intercept=float(svc.intercept_[0]), gamma=float(svc._gamma), coef0=float(svc.coef0), degree=int(svc.degree),
+            prob_a=float(platt.a_), prob_b=float(platt.b_), metadata=dict(metadata or {}),
+        )
+
+    def decision(self, x: np.ndarray) -> np.ndarray:
+        """SVM decision values (> 0: axis) of feature rows ``x`` (n, len(AXIS_FEATURE_NAMES))."""
+        z = (np.asarray(x, float).reshape(-1, len(self.mean)) - self.mean) / self.scale
+        kernel = (self.gamma * z @ self.support_vectors.T + self.coef0) ** self.degree
+        return kernel @ self.dual_coef + self.intercept
+
+    def probability(self, x: np.ndarray) -> np.ndarray:
+        """Platt probability that each candidate is an axis."""
+        f = self.decision(x)
+        return 1.0 / (1.0 + np.exp(np.clip(self.prob_a * f + self.prob_b, -500, 500)))
+
+    def _digest(self) -> str:
+        h = hashlib.sha256()
+        for name in _SVM_ARRAYS:
+            h.update(np.ascontiguousarray(getattr(self, name), dtype=np.float64).tobytes())
+        h.update(json.dumps([getattr(self, k) for k in _SVM_SCALARS]).encode())
+        return h.hexdigest()
+
+    def save(self, path: str | Path) -> Path:
+        """Write the model as a compressed ``.npz`` of plain arrays (no pickles), atomically."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        header = {
+            "format": "foldsense.AxisModel", "format_version": AXIS_MODEL_VERSION,
+            "feature_names": list(AXIS_FEATURE_NAMES), "sha256": self._digest(), "metadata": self.metadata,
+            **{k: getattr(self, k) for k in _SVM_SCALARS},
+        }
+        tmp = path.with_name(path.name + ".part")
+        with open(tmp, "wb") as fh:
+            np.savez_compressed(fh, header=np.array(json.dumps(header)), **{k: getattr(self, k) for k in _SVM_ARRAYS})
+        tmp.replace(path)
+        return path
+
+    @classmethod
+    def load(cls, path: str | Path) -> "AxisModel":
+        """Read a model written by :meth:`save`; anything else, or a changed file, is a :class:`ModelError`."""
+        path = Path(path)
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                header = json.loads(str(z["header"]))
+                arrays = {k: np.asarray(z[k], float) for k in _SVM_ARRAYS}
+        except FileNotFoundError as exc:
+            raise ModelError(f"no model file at {path}") from exc
+        except (KeyError, ValueError, OSError, json.JSONDecodeError) as exc:
+            raise ModelError(f"{path.name} is not a foldsense axis model ({exc})") from exc
+        if header.get("format") != "foldsense.AxisModel" or header.get("feature_names") != list(AXIS_FEATURE_NAMES):
+            raise ModelError(f"{path.name} is not a foldsense axis model")
+        if header.get("format_version") != AXIS_MODEL_VERSION:
+            raise ModelError(f"{path.name} has model format {header.get('format_version')}, this foldsense reads {AXIS_MODEL_VERSION}")
+        n = len(AXIS_FEATURE_NAMES)
+        if arrays["support_vectors"].ndim != 2 or arrays["support_vectors"].shape[1] != n or len(arrays["dual_coef"]) != len(arrays["support_vectors"]):
+            raise ModelError(f"{path.name} has arrays of the wrong shape")
+        model = cls(**arrays, **{k: header[k] for k in _SVM_SCALARS}, metadata=header.get("metadata", {}))
+        if model._digest() != header.get("sha256"):
+            raise ModelError(f"{path.name} does not match its recorded SHA-256: the file was changed")
+        return model
+
+    @classmethod
+    def default(cls) -> "AxisModel":
+        """The SVM shipped inside the package (``foldsense train --what axis`` reproduces it), read once."""
+        return _default_axis_model()
+
+
+AXIS_MODEL_FILE = "axis_svm.npz"
+
+
+@functools.lru_cache(maxsize=1)
+def _default_axis_model() -> AxisModel:
+    from importlib.resources import as_file, files
+
+    with as_file(files("foldsense") / "data" / AXIS_MODEL_FILE) as path:
+        if not Path(path).is_file():
+            raise ModelError("no trained axis SVM ships with this installation; run `foldsense train --what axis`")
+        return AxisModel.load(path)
+
+
+# --- selection -------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class Axes:
+    """The fold axes chosen among the candidates.
+
+    Attributes
+    ----------
+    chosen : (K,) int64
+        Indices into the candidates, most probable first.
+    probability : (A,) float64
+        The SVM's probability for every candidate.
+    candidates : AxisCandidates
+    """
+
+    chosen: np.ndarray
+    probability: np.ndarray
+    candidates: AxisCandidates
+
+    @property
+    def segments(self) -> np.ndarray:
+        """(K, 2, 2) pixel segments of the chosen axes."""
+        return self.candidates.segment[self.chosen]
+
+    def __len__(self) -> int:
+        return len(self.chosen)
+
+
+def select_axes(candidates: AxisCandidates, n_folds: int | None = None, model: AxisModel | None = None) -> Axes:
+    """Rank the candidates with the SVM and keep the axes.
+
+    Parameters
+    ----------
+    candidates : AxisCandidates
+    n_folds : int or None
+        Known number of folds: the ``n_folds`` most probable candidates; None: every candidate
+        the SVM calls an axis (probability above 0.5). Either way a candidate sharing an edge
+        with a more probable chosen one is skipped.
+    model : AxisModel, optional
+        Defaults to the SVM shipped with the package.
+    """
+    if n_folds is not None and n_folds < 0:
+        raise ValueError(f"n_folds must be None or at least 0, not {n_folds}")
+    model = model or AxisModel.default()
+    p = model.probability(candidates.features) if len(candidates) else np.zeros(0)
+    chosen: list[int] = []
+    used: set[int] = set()
+    for i in np.argsort(-p, kind="stable"):
+        if n_folds is not None and len(chosen) >= n_folds:
+            break
+        if n_folds is None and p[i] <= 0.5:
+            break
+        run = set(candidates.edges[i])
+        if run & used:
+            continue
+        chosen.append(int(i))
+        used |= run
+    return Axes(np.asarray(chosen, np.int64), p, candidates)

@@ -1,0 +1,247 @@
+"""Stage 6 (baseline): the upper layer by depth-first search over edges (paper, Sect. 5.2).
+
+The search is the tuple ⟨E, A, T⟩ of the paper:
+
+* **state space E**: every detected edge except the axis's;
+* **start and goal**: from the junctions at the axis's ends. Edges are oriented with their higher
+  side on the left, so the flap's outline runs on from the axis's end q and comes back to its start
+  p. At an arrow the start (at q) and the goal (at p) are the edges its reading names as the
+  flap's; at an L (or a bare corner, or a gap in the outline) the outline edge that is not the
+  axis's;
+* **actions A**: the junction criteria — from edge i to every edge j whose start lies within
+  ``λ·max_dx`` of i's end (:attr:`Junctions.pairs`); where there is none (a gap in the detected
+  outline) the few edges starting nearest i's end within ``bridge_frac·max_dx``;
+* **transition T**: the most probable junction: each action is scored by the dictionary's
+  probability that i and j share a layer in a triad holding both (0.5 where no triad does), and
+  actions are tried best first;
+* **search**: depth first. A path that cannot be extended (a dead end) or whose polygon with the
+  axis intersects itself is refuted, and the search returns to the last branch and takes its next
+  action, never the refuted edge again on that branch.
+
+The found chain plus the axis closes the flap's polygon (:mod:`foldsense.layers`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .axis import Axes, CORNER_TYPES
+from .dictionary import JunctionBeliefs, same_layer_positions
+from .edges import Edges
+from .junctions import Junctions
+
+__all__ = ["FlapChain", "SearchParams", "layer_affinity", "search_upper_layer", "upper_layer_ends"]
+
+
+@dataclass(frozen=True, slots=True)
+class SearchParams:
+    """Limits of the depth-first search.
+
+    Attributes
+    ----------
+    max_edges : int
+        Longest chain of upper-layer edges.
+    max_expansions : int
+        Edges the search may push before it gives up (a frame is never allowed to hang).
+    close_frac : float
+        The chain may also close on an edge whose end lies within this fraction of ``max_dx`` of
+        the axis's start, when the goal edge itself is missed.
+    bridge_frac : float
+        Where an edge has no junction action (its end is further than ``λ·max_dx`` from every
+        start, a gap in the detected outline), the edges starting within this fraction of
+        ``max_dx`` of its end are its actions, nearest first (at most ``bridge_options``).
+    bridge_options : int
+    """
+
+    max_edges: int = 40
+    max_expansions: int = 5000
+    close_frac: float = 0.05
+    bridge_frac: float = 0.15
+    bridge_options: int = 3
+
+
+@dataclass(frozen=True, slots=True)
+class FlapChain:
+    """The upper layer of one axis, as found by the search.
+
+    Attributes
+    ----------
+    axis_edges : tuple of int
+        The axis's outline edges, in outline order.
+    axis_segment : (2, 2) float64
+        The axis from its start p to its end q (pixels).
+    chain : tuple of int
+        The flap's edges from the axis's end back to its start; empty when the search failed.
+    expansions : int
+        Edges the search pushed.
+    """
+
+    axis_edges: tuple
+    axis_segment: np.ndarray
+    chain: tuple
+    expansions: int
+
+    @property
+    def found(self) -> bool:
+        return len(self.chain) > 0
+
+
+def layer_affinity(junctions: Junctions, beliefs: JunctionBeliefs) -> dict[tuple[int, int], float]:
+    """For every pair of edges held by a triad: the probability that they share a layer.
+
+    Summed over the dictionary's targets whose same-layer positions are the pair's (the forest's
+    "none" puts its mass nowhere); where several triads hold one pair, the largest.
+    """
+    out: dict[tuple[int, int], float] = {}
+    if len(junctions.triads) == 0:
+        return out
+    labels = np.arange(beliefs.proba.shape[1])
+    pos = same_layer_positions(labels)  # (L, 2) positions in the ordering-0 frame
+    for t, tri in enumerate(junctions.triads):
+        for a, b in ((0, 1), (0, 2), (1, 2)):
+            sel = (pos[:, 0] == a) & (pos[:, 1] == b)
+            p = float(beliefs.proba[t, sel].sum())
+            key = (int(min(tri[a], tri[b])), int(max(tri[a], tri[b])))
+            out[key] = max(out.get(key, 0.0), p)
+    return out
+
+
+def upper_layer_ends(axes: Axes, k: int, junctions: Junctions) -> tuple[int, int]:
+    """Start and goal edges of the search for the chosen axis ``k`` (-1 where none is known)."""
+    cand = axes.candidates
+    i = int(axes.chosen[k])
+    reading = cand.corners
+    arrow = CORNER_TYPES.index("arrow")
+
+    def end_edge(c: int, outline_edge: int) -> int:
+        if c < 0:
+            return -1
+        if reading.kind[c] == arrow:
+            return int(reading.upper_edge[c])
+        return outline_edge
+
+    e_corner, s_corner = int(cand.end_corner[i]), int(cand.start_corner[i])
+    start = end_edge(e_corner, int(junctions.corners[e_corner, 1]) if e_corner >= 0 else -1)
+    goal = end_edge(s_corner, int(junctions.corners[s_corner, 0]) if s_corner >= 0 else -1)
+    return start, goal
+
+
+def _segments_cross(p1, p2, q1, q2, tol_px: float = 3.0) -> bool:
+    """Whether segments p1p2 and q1q2 cross at a point more than ``tol_px`` from all four ends.
+
+    Detected ends meeting at a junction overshoot each other by a pixel or two; such touches are
+    not a self-intersection of the flap's outline.
+    """
+    p1, p2, q1, q2 = (np.asarray(v, float) for v in (p1, p2, q1, q2))
+    r, d = p2 - p1, q2 - q1
+    denom = r[0] * d[1] - r[1] * d[0]
+    if abs(denom) < 1e-12:
+        return False
+    w = q1 - p1
+    t = (w[0] * d[1] - w[1] * d[0]) / denom
+    u = (w[0] * r[1] - w[1] * r[0]) / denom
+    lr, ld = max(float(np.hypot(*r)), 1e-9), max(float(np.hypot(*d)), 1e-9)
+    et, eu = tol_px / lr, tol_px / ld
+    return bool(et < t < 1 - et and eu < u < 1 - eu)
+
+
+def _crosses_path(points: list, new_pts: list) -> bool:
+    """Whether the polyline ``points`` extended by ``new_pts`` intersects itself."""
+    full = points + new_pts
+    n_old = len(points)
+    for k in range(max(n_old - 1, 0), len(full) - 1):  # each new piece against all older, non-adjacent ones
+        a, b = full[k], full[k + 1]
+        for m in range(0, k - 1):
+            if _segments_cross(a, b, full[m], full[m + 1]):
+                return True
+    return False
+
+
+def search_upper_layer(
+    edges: Edges,
+    junctions: Junctions,
+    beliefs: JunctionBeliefs,
+    axes: Axes,
+    k: int = 0,
+    params: SearchParams = SearchParams(),
+    affinity: dict | None = None,
+) -> FlapChain:
+    """Depth-first search for the flap of chosen axis ``k``.
+
+    Parameters
+    ----------
+    edges, junctions, beliefs
+        The low-level stages' outputs.
+    axes : Axes
+        The axis stage's output; ``k`` indexes ``axes.chosen``.
+    params : SearchParams
+    affinity : dict, optional
+        :func:`layer_affinity`, when already computed for the frame.
+
+    Returns
+    -------
+    FlapChain
+        With an empty ``chain`` when no path joins the axis's ends.
+    """
+    cand = axes.candidates
+    axis_edges = tuple(cand.edges[int(axes.chosen[k])])
+    segment = np.asarray(cand.segment[int(axes.chosen[k])], float)
+    start, goal = upper_layer_ends(axes, k, junctions)
+    affinity = layer_affinity(junctions, beliefs) if affinity is None else affinity
+    succ: dict[int, list[int]] = {}
+    for i, j in junctions.pairs.tolist():
+        succ.setdefault(i, []).append(j)
+    banned = set(axis_edges)
+    seg = edges.segments
+    p_axis, q_axis = segment[0], segment[1]
+    close = params.close_frac * edges.max_dx
+
+    def closes(i: int) -> bool:
+        return i == goal or float(np.hypot(*(seg[i, 1] - p_axis))) < close
+
+    gap = np.hypot(*(seg[:, None, 1, :] - seg[None, :, 0, :]).transpose(2, 0, 1))  # end of i → start of j
+    np.fill_diagonal(gap, np.inf)
+    bridge = params.bridge_frac * edges.max_dx
+
+    def ranked(i: int, path: set) -> list[int]:
+        options = [j for j in succ.get(i, []) if j not in banned and j not in path]
+        if not options:  # a gap in the outline: the nearest starts beyond the junction criterion
+            near = [int(j) for j in np.argsort(gap[i]) if gap[i, j] < bridge and j not in banned and j not in path]
+            return near[: params.bridge_options]
+        score = {j: affinity.get((min(i, j), max(i, j)), 0.5) for j in options}
+        return sorted(options, key=lambda j: -score[j])
+
+    # starts: the named edge, else any non-axis edge leaving the axis's end
+    if start >= 0 and start not in banned:
+        first = [start]
+    else:
+        first = [j for j in np.flatnonzero(np.hypot(*(seg[:, 0] - q_axis).T) < params.close_frac * edges.max_dx * 2).tolist()
+                 if j not in banned]
+    expansions = 0
+    for s in first:
+        # stack of (path, points, remaining options at the last edge)
+        path = [s]
+        points = [tuple(p_axis), tuple(q_axis), tuple(seg[s, 0]), tuple(seg[s, 1])]
+        if _crosses_path(points[:2], points[2:]):
+            continue
+        stack = [ranked(s, set(path))]
+        expansions += 1
+        while path and expansions < params.max_expansions:
+            if closes(path[-1]) and not _crosses_path(points, [tuple(p_axis)]):
+                return FlapChain(axis_edges, segment, tuple(path), expansions)
+            if len(path) >= params.max_edges or not stack[-1]:
+                path.pop()  # dead end: refute the last edge and return to the previous branch
+                stack.pop()
+                del points[-2:]
+                continue
+            j = stack[-1].pop(0)
+            new = [tuple(seg[j, 0]), tuple(seg[j, 1])]
+            expansions += 1
+            if _crosses_path(points, new):
+                continue  # a self-intersecting path is refuted like a dead end
+            path.append(j)
+            points.extend(new)
+            stack.append(ranked(j, set(path)))
+    return FlapChain(axis_edges, segment, (), expansions)
