@@ -393,7 +393,7 @@ class AxisModel:
                 arrays = {k: np.asarray(z[k], float) for k in _SVM_ARRAYS}
         except FileNotFoundError as exc:
             raise ModelError(f"no model file at {path}") from exc
-        except (KeyError, ValueError, OSError, json.JSONDecodeError) as exc:
+        except (KeyError, ValueError, TypeError, OSError, json.JSONDecodeError) as exc:
             raise ModelError(f"{path.name} is not a foldsense axis model ({exc})") from exc
         if header.get("format") != "foldsense.AxisModel" or header.get("feature_names") != list(AXIS_FEATURE_NAMES):
             raise ModelError(f"{path.name} is not a foldsense axis model")

@@ -72,16 +72,28 @@ def build_parser() -> argparse.ArgumentParser:
     synth.add_argument("--ideal-sensor", action=argparse.BooleanOptionalAction, default=False,
                        help="noise-free depth, every pixel valid")
 
+    analyze = sub.add_parser("analyze", help="find the fold axes and layers in a depth file")
+    analyze.add_argument("depth_file", type=Path, help=".png (16-bit), .npy or .npz depth image")
+    analyze.add_argument("--folds", type=int, default=None, help="number of folds if known (default: unknown)")
+    analyze.add_argument("--method", default="dfs", help="inference method (default dfs)")
+    analyze.add_argument("--depth-scale", type=float, default=1000.0, help="integer units per metre (1000 = mm, 5000 = TUM)")
+    analyze.add_argument("--out", type=Path, default=None, help="overlay picture (PNG)")
+    analyze.add_argument("--json", type=Path, default=None, help="result as JSON")
+
     evaluate = sub.add_parser("evaluate", help="score a stage on held-out synthetic scenes")
-    evaluate.add_argument("stage", choices=("depth", "junctions"), help="which stage")
+    evaluate.add_argument("stage", choices=("depth", "junctions", "pipeline"), help="which stage")
     evaluate.add_argument("--n", type=int, default=100, help="number of held-out scenes (default 100)")
     evaluate.add_argument("--folds", type=int, choices=(0, 1, 2), default=1)
     evaluate.add_argument("--model", type=Path, default=None,
                           help="junction dictionary folder (default: the forests shipped with the package)")
+    evaluate.add_argument("--method", default="dfs", help="pipeline: inference method(s), comma-separated (default dfs)")
+    evaluate.add_argument("--unknown-folds", action="store_true", help="pipeline: do not tell analyze the fold count")
 
-    train = sub.add_parser("train", help="train the junction dictionary's two forests from training seeds")
-    train.add_argument("--scenes", type=int, default=300, help="training scenes (default 300)")
-    train.add_argument("--first-seed", type=int, default=0, help="seed of the first training scene (default 0)")
+    train = sub.add_parser("train", help="train the junction dictionary's two forests and the axis SVM from training seeds")
+    train.add_argument("--what", choices=("all", "dictionary", "axis"), default="all", help="which models (default all)")
+    train.add_argument("--scenes", type=int, default=300, help="training scenes per model (default 300)")
+    train.add_argument("--first-seed", type=int, default=None,
+                       help="seed of the first training scene (default 0 for the dictionary, 100000 for the axis SVM)")
     train.add_argument("--seed", type=int, default=0, help="the forests' random state (default 0)")
     train.add_argument("--trees", type=int, default=160, help="trees per forest (default 160, as the paper)")
     train.add_argument("--max-depth", type=int, default=20, help="tree depth (default 20, as the paper)")
@@ -113,10 +125,34 @@ def main(argv: list[str] | None = None) -> int:
                 distance_range=args.distance,
             )
             print(f"wrote {len(paths)} scene(s) to {args.out}")
-        elif args.command == "evaluate":
-            from .evaluate import evaluate_depth, evaluate_junctions
+        elif args.command == "analyze":
+            import json
 
-            if args.stage == "depth":
+            from . import plot
+            from .analysis import analyze
+            from .depth import load_depth
+
+            result = analyze(load_depth(args.depth_file, depth_scale=args.depth_scale), n_folds=args.folds,
+                             method=args.method, depth_scale=args.depth_scale)
+            if args.out is not None:
+                plot.write_png(args.out, plot.analysis_overlay(result))
+            if args.json is not None:
+                args.json.parent.mkdir(parents=True, exist_ok=True)
+                tmp = args.json.with_name(args.json.name + ".part")
+                tmp.write_text(json.dumps(result.to_dict(), indent=1))
+                tmp.replace(args.json)
+            print(repr(result))
+            for axis, p in zip(result.axes, result.axis_probability, strict=True):
+                print(f"axis ({axis[0][0]:.0f}, {axis[0][1]:.0f}) -> ({axis[1][0]:.0f}, {axis[1][1]:.0f}) px, p = {p:.2f}")
+        elif args.command == "evaluate":
+            from .evaluate import evaluate_depth, evaluate_junctions, evaluate_pipeline
+
+            if args.stage == "pipeline":
+                for method in args.method.split(","):
+                    print(evaluate_pipeline(args.n, n_folds=args.folds, method=method.strip(),
+                                            unknown_folds=args.unknown_folds).markdown())
+                    print()
+            elif args.stage == "depth":
                 print(evaluate_depth(args.n, n_folds=args.folds).markdown())
             else:
                 from .dictionary import JunctionDictionary
@@ -124,15 +160,29 @@ def main(argv: list[str] | None = None) -> int:
                 model = JunctionDictionary.load(args.model) if args.model else None
                 print(evaluate_junctions(args.n, dictionary=model).markdown())
         elif args.command == "train":
-            from .training import TrainingConfig, train_dictionary
+            from .training import AxisTrainingConfig, TrainingConfig, train_axis_model, train_dictionary
 
-            config = TrainingConfig(scenes=args.scenes, first_seed=args.first_seed, seed=args.seed,
-                                    n_estimators=args.trees, max_depth=args.max_depth, features=args.features)
             out = args.out or Path(__file__).resolve().parent / "data"
-            forests = train_dictionary(config, out, progress=args.progress)
-            for name, forest in forests.items():
-                print(f"{name}: {forest.n_trees} trees, {len(forest.feature)} nodes, "
-                      f"{forest.metadata['training_rows']} training orderings -> {out}")
+            if args.what in ("all", "dictionary"):
+                config = TrainingConfig(scenes=args.scenes, first_seed=0 if args.first_seed is None else args.first_seed,
+                                        seed=args.seed, n_estimators=args.trees, max_depth=args.max_depth,
+                                        features=args.features)
+                forests = train_dictionary(config, out, progress=args.progress)
+                for name, forest in forests.items():
+                    print(f"{name}: {forest.n_trees} trees, {len(forest.feature)} nodes, "
+                          f"{forest.metadata['training_rows']} training orderings -> {out}")
+            if args.what in ("all", "axis"):
+                # the SVM reads the forests' output, so it is trained after them, on other seeds
+                axis_config = AxisTrainingConfig(scenes=args.scenes, seed=args.seed,
+                                                 first_seed=100_000 if args.first_seed is None else args.first_seed)
+                dictionary = None
+                if args.what == "all" or args.out is not None:
+                    from .dictionary import JunctionDictionary
+
+                    dictionary = JunctionDictionary.load(out) if (out / "dictionary_all.npz").is_file() else None
+                model = train_axis_model(axis_config, out, progress=args.progress, dictionary=dictionary)
+                print(f"axis SVM: C = {model.metadata['best_C']}, cross-validated F1 {model.metadata['cv_f1']:.3f}, "
+                      f"{model.metadata['candidates']} candidates ({model.metadata['true_axes']} axes) -> {out}")
         elif args.command == "sensor-stats":
             from .depth import load_depth, prepare_depth
             from .synth import sensor_statistics

@@ -266,7 +266,7 @@ class PackedForest:
                 arrays = {k: z[k] for k in _ARRAYS}
         except FileNotFoundError as exc:
             raise ModelError(f"no model file at {path}") from exc
-        except (KeyError, ValueError, OSError, json.JSONDecodeError) as exc:
+        except (KeyError, ValueError, TypeError, OSError, json.JSONDecodeError) as exc:
             raise ModelError(f"{path.name} is not a foldsense forest file ({exc})") from exc
         if header.get("format") != "foldsense.PackedForest":
             raise ModelError(f"{path.name} is not a foldsense forest file")

@@ -15,7 +15,20 @@ from .depth import prepare_depth
 from .errors import FoldsenseError
 from .synth import SceneConfig, make_scene
 
-__all__ = ["TRAIN_SEEDS", "EVAL_SEEDS", "DepthReport", "evaluate_depth", "JunctionReport", "evaluate_junctions"]
+__all__ = [
+    "TRAIN_SEEDS",
+    "EVAL_SEEDS",
+    "DepthReport",
+    "evaluate_depth",
+    "JunctionReport",
+    "evaluate_junctions",
+    "AXIS_MATCH_FRAC",
+    "FLAP_IOU",
+    "SceneOutcome",
+    "score_scene",
+    "PipelineReport",
+    "evaluate_pipeline",
+]
 
 TRAIN_SEEDS = range(0, 1_000_000)
 """Seeds for training and tuning."""
@@ -159,3 +172,164 @@ def evaluate_junctions(n: int = 100, *, first_seed: int = EVAL_SEEDS.start, dict
         outline.append(junctions.triad_corner >= 0)
     cat = (lambda parts, dtype: np.concatenate(parts).astype(dtype) if parts else np.zeros(0, dtype))
     return JunctionReport(n, cat(true, np.int64), cat(pred, np.int64), cat(outline, bool), np.array(ms))
+
+
+# --- the whole pipeline: the paper's Tables 2–4 ----------------------------------------------------
+
+AXIS_MATCH_FRAC = 0.07
+"""A predicted axis matches a true one within this fraction of the garment's horizontal extent (Hausdorff)."""
+FLAP_IOU = 0.8
+"""A flap is correct when its IoU with the matched true flap reaches this."""
+
+
+@dataclass(frozen=True, slots=True)
+class SceneOutcome:
+    """One held-out scene through :func:`foldsense.analyze`, scored."""
+
+    seed: int
+    n_true: int
+    n_found: int
+    axes_matched: int
+    flaps_correct: int
+    flap_iou: tuple
+    exact_axis_set: bool
+    candidate_truth: np.ndarray
+    candidate_pred: np.ndarray
+    timings_ms: dict
+    error: str | None = None
+
+
+def score_scene(scene, analysis) -> SceneOutcome:
+    """Match an :class:`~foldsense.analysis.Analysis` to a scene's truth (Hungarian-free: greedy by distance)."""
+    from .axis import segment_hausdorff
+    from .training import axis_truth, garment_extent_px
+
+    tol = AXIS_MATCH_FRAC * garment_extent_px(scene.garment_mask)
+    used: set[int] = set()
+    matched, correct, ious = 0, 0, []
+    for k, axis in enumerate(analysis.axes):
+        dist = [segment_hausdorff(axis, t) if i not in used else np.inf for i, t in enumerate(scene.axes)]
+        if not dist or min(dist) > tol:
+            continue
+        i = int(np.argmin(dist))
+        used.add(i)
+        matched += 1
+        pred, true = analysis.layers[k], scene.layers[i]
+        iou = float((pred & true).sum() / max((pred | true).sum(), 1))
+        ious.append(iou)
+        correct += iou >= FLAP_IOU
+    cand = analysis.axis_set.candidates if analysis.axis_set is not None else None
+    if cand is not None and len(cand):
+        c_truth = axis_truth(cand.segment, scene.axes, tol)
+        c_pred = analysis.axis_set.probability > 0.5
+    else:
+        c_truth = c_pred = np.zeros(0, bool)
+    exact = matched == scene.n_folds and len(analysis.axes) == scene.n_folds
+    return SceneOutcome(int(scene.seed), scene.n_folds, len(analysis.axes), matched, correct, tuple(ious), exact,
+                        c_truth, c_pred, dict(analysis.timings_ms))
+
+
+@dataclass(frozen=True, slots=True)
+class PipelineReport:
+    """The paper's Tables 2–4 for one method and fold configuration."""
+
+    method: str
+    n_folds: int
+    unknown_folds: bool
+    outcomes: tuple
+
+    @property
+    def scored(self) -> list:
+        return [o for o in self.outcomes if o.error is None]
+
+    def rates(self) -> dict:
+        ok = self.scored
+        n = max(len(self.outcomes), 1)  # a scene the pipeline refused counts as a miss
+        truth = np.concatenate([o.candidate_truth for o in ok]) if ok else np.zeros(0, bool)
+        pred = np.concatenate([o.candidate_pred for o in ok]) if ok else np.zeros(0, bool)
+        tp = float((truth & pred).sum())
+        precision = tp / max(pred.sum(), 1)
+        recall = tp / max(truth.sum(), 1)
+        total = [o.timings_ms.get("total", np.nan) for o in ok]
+        return {
+            "scenes": len(self.outcomes),
+            "refused": len(self.outcomes) - len(ok),
+            "svm_precision": precision,
+            "svm_recall": recall,
+            "svm_f1": 2 * precision * recall / max(precision + recall, 1e-12),
+            "axis_at_least_one": sum(o.axes_matched >= 1 for o in ok) / n,
+            "axis_all": sum(o.axes_matched >= o.n_true for o in ok) / n,
+            "axis_exact_set": sum(o.exact_axis_set for o in ok) / n,
+            "upper_at_least_one": sum(o.flaps_correct >= 1 for o in ok) / n,
+            "upper_all": sum(o.flaps_correct >= o.n_true for o in ok) / n,
+            "upper_given_axis": (sum(o.flaps_correct for o in ok) / max(sum(o.axes_matched for o in ok), 1)),
+            "ms_median": float(np.median(total)) if total else float("nan"),
+            "ms_stage_median": {k: float(np.median([o.timings_ms[k] for o in ok])) for k in (ok[0].timings_ms if ok else {})},
+        }
+
+    def markdown(self) -> str:
+        """Tables 2–4 beside the paper's figures."""
+        r = self.rates()
+        k = self.n_folds
+        stages = ", ".join(f"{name} {v:.1f}" for name, v in r["ms_stage_median"].items() if name != "total")
+        lines = [
+            f"Method `{self.method}`, {k} fold(s), fold count {'unknown' if self.unknown_folds else 'known'}; "
+            f"{r['scenes']} held-out scenes ({r['refused']} refused by the depth stage, counted as misses); "
+            f"analyze median {r['ms_median']:.0f} ms per frame ({stages}).",
+            "",
+            "Table 2 — axis SVM per candidate:",
+            "",
+            "| | precision | recall | F1 |",
+            "|---|---|---|---|",
+            f"| {self.method} | {r['svm_precision']:.1%} | {r['svm_recall']:.1%} | {r['svm_f1']:.1%} |",
+            "| paper | 86.2% | 92.6% | 89.3% |",
+            "",
+            "Table 3 — axis per configuration:",
+            "",
+        ]
+        if k == 0:
+            return "\n".join(lines[:1] + ["", "Unfolded garments (no axis is right):", "", "| | no axis found |", "|---|---|",
+                                          f"| {self.method} | {r['axis_exact_set']:.1%} |"])
+        if self.unknown_folds:
+            lines += ["| | all axes right, nothing extra |", "|---|---|",
+                      f"| {self.method} | {r['axis_exact_set']:.1%} |", "| paper (one fold, unknown count) | 80% |"]
+        elif k == 1:
+            lines += ["| | one fold |", "|---|---|", f"| {self.method} | {r['axis_at_least_one']:.1%} |",
+                      "| paper | 91% |", "| peer method [17] | 87% |"]
+        else:
+            lines += [f"| | {k} folds, ≥ 1 found | {k} folds, all found |", "|---|---|---|",
+                      f"| {self.method} | {r['axis_at_least_one']:.1%} | {r['axis_all']:.1%} |", "| paper | 97% | 87% |"]
+        lines += ["", f"Table 4 — upper layer per configuration (flap IoU ≥ {FLAP_IOU}):", ""]
+        if k == 1:
+            lines += ["| | one fold | given a right axis |", "|---|---|---|",
+                      f"| {self.method} | {r['upper_at_least_one']:.1%} | {r['upper_given_axis']:.1%} |",
+                      "| paper | 83.0% | – |", "| peer method [17] | 89% | – |"]
+        else:
+            lines += [f"| | {k} folds, ≥ 1 right | {k} folds, all right | given a right axis |", "|---|---|---|---|",
+                      f"| {self.method} | {r['upper_at_least_one']:.1%} | {r['upper_all']:.1%} | {r['upper_given_axis']:.1%} |",
+                      "| paper | 90% | 80% | – |"]
+        return "\n".join(lines)
+
+
+def evaluate_pipeline(
+    n: int = 100, *, n_folds: int = 1, method: str = "dfs", unknown_folds: bool = False,
+    first_seed: int = EVAL_SEEDS.start, config: SceneConfig | None = None, progress: bool = False,
+) -> PipelineReport:
+    """Run :func:`foldsense.analyze` on ``n`` held-out scenes and score axes and flaps."""
+    from tqdm import tqdm
+
+    from .analysis import analyze
+
+    config = config or SceneConfig(n_folds=n_folds)
+    outcomes = []
+    for seed in tqdm(range(first_seed, first_seed + n), desc="scenes", unit="scene", disable=not progress):
+        scene = make_scene(seed, config)
+        try:
+            result = analyze(scene.depth, n_folds=None if unknown_folds else scene.n_folds, method=method,
+                             intrinsics=scene.intrinsics)
+        except FoldsenseError as exc:
+            outcomes.append(SceneOutcome(seed, scene.n_folds, 0, 0, 0, (), False, np.zeros(0, bool), np.zeros(0, bool), {},
+                                         type(exc).__name__))
+            continue
+        outcomes.append(score_scene(scene, result))
+    return PipelineReport(method, n_folds, unknown_folds, tuple(outcomes))

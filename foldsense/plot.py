@@ -12,7 +12,18 @@ import numpy as np
 
 from .types import Label
 
-__all__ = ["depth_colours", "height_colours", "draw_truth", "draw_edges", "scene_height", "scene_preview", "side_by_side", "write_png"]
+__all__ = [
+    "depth_colours",
+    "height_colours",
+    "draw_truth",
+    "draw_edges",
+    "draw_analysis",
+    "analysis_overlay",
+    "scene_height",
+    "scene_preview",
+    "side_by_side",
+    "write_png",
+]
 
 _LABEL_BGR = {Label.AXIS: (0, 0, 255), Label.UPPER: (0, 220, 0), Label.LOWER: (255, 160, 0), Label.NOISE: (160, 160, 160)}
 
@@ -70,6 +81,31 @@ def draw_edges(image: np.ndarray, edges, junctions=None) -> np.ndarray:
         for c in junctions.centre:
             cv2.circle(out, _pt(c), 4 * 4, (0, 255, 255), 1, cv2.LINE_AA, shift=2)
     return out
+
+
+def draw_analysis(image: np.ndarray, analysis) -> np.ndarray:
+    """Draw an :class:`~foldsense.analysis.Analysis`: flaps tinted green, edges by label, axes red."""
+    out = image.copy()
+    if analysis.upper_mask.any():
+        tint = out.copy()
+        tint[analysis.upper_mask] = (0, 200, 0)
+        out = cv2.addWeighted(out, 0.6, tint, 0.4, 0)
+    for (p, q), name in zip(analysis.edges, analysis.labels, strict=True):
+        cv2.line(out, _pt(p), _pt(q), _LABEL_BGR[Label[name.upper()]], 1, cv2.LINE_AA, shift=2)
+    for a, b in analysis.axes:
+        cv2.line(out, _pt(a), _pt(b), _LABEL_BGR[Label.AXIS], 3, cv2.LINE_AA, shift=2)
+    return out
+
+
+def analysis_overlay(analysis) -> np.ndarray:
+    """Two panels for ``foldsense analyze``: the height map, and the result drawn on it."""
+    frame = analysis.frame
+    garment = frame.height[frame.garment_mask]
+    top = float(np.nanpercentile(garment, 98)) if garment.size else 0.01
+    base = height_colours(frame.height, max(0.005, 1.2 * top))
+    caption = f"{len(analysis.axes)} axis(es), method {analysis.method}, {analysis.timings_ms.get('total', 0):.0f} ms"
+    return side_by_side(base, draw_analysis(base, analysis),
+                        captions=("height above the table", caption))
 
 
 def _caption(image: np.ndarray, text: str) -> np.ndarray:

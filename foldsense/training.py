@@ -207,7 +207,7 @@ def axis_truth(segments: np.ndarray, true_axes: np.ndarray, tolerance_px: float)
     return np.array([any(segment_hausdorff(s, a) <= tolerance_px for a in true_axes) for s in segments], bool)
 
 
-def collect_axis_samples(seeds, *, match_frac: float = 0.07, progress: bool = True) -> Samples:
+def collect_axis_samples(seeds, *, match_frac: float = 0.07, progress: bool = True, dictionary=None) -> Samples:
     """Axis candidates of one scene per seed (folds cycle 0, 1, 2), their features and truth."""
     from .axis import AXIS_FEATURE_NAMES, axis_candidates
     from .depth import prepare_depth
@@ -225,7 +225,7 @@ def collect_axis_samples(seeds, *, match_frac: float = 0.07, progress: bool = Tr
             continue
         edges = detect_edges(frame)
         junctions = find_junctions(edges)
-        cand = axis_candidates(edges, junctions, classify_junctions(junctions))
+        cand = axis_candidates(edges, junctions, classify_junctions(junctions, dictionary))
         if len(cand) == 0:
             continue
         xs.append(cand.features)
@@ -237,11 +237,14 @@ def collect_axis_samples(seeds, *, match_frac: float = 0.07, progress: bool = Tr
     return Samples(np.concatenate(xs), y, np.zeros(len(y), bool), np.concatenate(ss))
 
 
-def train_axis_model(config: AxisTrainingConfig = AxisTrainingConfig(), out_dir: str | Path | None = None, *, progress: bool = True):
+def train_axis_model(
+    config: AxisTrainingConfig = AxisTrainingConfig(), out_dir: str | Path | None = None, *, progress: bool = True, dictionary=None
+):
     """Fit the axis SVM (5-fold cross-validation of C, grouped by scene) and optionally save it.
 
     Returns the :class:`~foldsense.axis.AxisModel`; its metadata holds the training config, the
-    chosen C and the cross-validated F1.
+    chosen C and the cross-validated F1. ``dictionary`` reads the junctions (default: the shipped
+    forests).
     """
     from sklearn.calibration import CalibratedClassifierCV
     from sklearn.model_selection import GridSearchCV, GroupKFold
@@ -252,7 +255,7 @@ def train_axis_model(config: AxisTrainingConfig = AxisTrainingConfig(), out_dir:
     from .axis import AXIS_MODEL_FILE, AxisModel
 
     samples = collect_axis_samples(range(config.first_seed, config.first_seed + config.scenes),
-                                   match_frac=config.match_frac, progress=progress)
+                                   match_frac=config.match_frac, progress=progress, dictionary=dictionary)
     if len(np.unique(samples.y)) < 2:
         raise ValueError("the training scenes gave no axis candidates of both kinds")
     # Platt probabilities by a sigmoid fitted on held-out folds (what SVC(probability=True) did)

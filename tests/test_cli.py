@@ -43,7 +43,9 @@ def test_demo_writes_a_picture(tmp_path, capsys):
     assert cli.main(["demo", "--out", str(tmp_path / "demo.png")]) == 0
     text = capsys.readouterr().out
     assert "garment mask IoU" in text and "fold axis" in text and "oriented edges" in text
-    assert cv2.imread(str(tmp_path / "demo.png")).shape == (480, 1920, 3)
+    assert "found      1 axis(es)" in text and "flap IoU" in text
+    # depth | truth | edges | found
+    assert cv2.imread(str(tmp_path / "demo.png")).shape == (480, 2560, 3)
 
 
 def test_run_demo_report(tmp_path):

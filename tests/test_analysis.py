@@ -1,0 +1,107 @@
+"""The public call ``foldsense.analyze``: its result contract, clean scenes end to end, bad input."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import foldsense as fs
+from foldsense.cli import main
+from foldsense.evaluate import score_scene
+from foldsense.synth import make_scene
+
+
+@pytest.fixture(scope="module")
+def clean_scenes():
+    """Flat, pocket-free cloth of 4–10 mm, seeds apart from every training and evaluation range."""
+    return [make_scene(s, n_folds=1, thickness_range=(0.004, 0.010), wrinkles=0.0, pocket_probability=0.0)
+            for s in range(500_000, 500_012)]
+
+
+@pytest.fixture(scope="module")
+def result(scene_one_fold):
+    return fs.analyze(scene_one_fold.depth, n_folds=1)
+
+
+def test_result_contract(result, scene_one_fold):
+    h, w = scene_one_fold.depth.shape
+    n = len(result.edges)
+    assert result.method == "dfs" and result.n_folds == 1
+    assert len(result.axes) == 1 and len(result.layers) == 1 and len(result.axis_probability) == 1
+    (x1, y1), (x2, y2) = result.axes[0]
+    assert all(isinstance(v, float) for v in (x1, y1, x2, y2))
+    for mask in (*result.layers, result.upper_mask, result.lower_mask, result.garment_mask):
+        assert mask.shape == (h, w) and mask.dtype == bool
+    assert not (result.upper_mask & result.lower_mask).any()
+    assert ((result.upper_mask | result.lower_mask) == result.garment_mask).all()
+    assert result.edges.shape == (n, 2, 2) and len(result.labels) == n
+    assert set(result.labels) <= set(fs.LABEL_NAMES) and fs.LABEL_NAMES == ("axis", "upper", "lower", "noise")
+    assert result.marginals.shape == (n, 4)
+    np.testing.assert_allclose(result.marginals.sum(axis=1), 1.0)
+    assert [fs.LABEL_NAMES[i] for i in result.marginals.argmax(axis=1)] == list(result.labels)
+    assert isinstance(result.junctions, fs.Junctions)
+    assert {"depth", "edges", "junctions", "dictionary", "axis", "search", "layers", "total"} <= set(result.timings_ms)
+    assert result.timings_ms["total"] >= result.timings_ms["depth"] > 0
+    json.dumps(result.to_dict())  # JSON-ready
+
+
+def test_clean_scenes_end_to_end(clean_scenes):
+    outcomes = []
+    for scene in clean_scenes:
+        try:
+            outcomes.append(score_scene(scene, fs.analyze(scene.depth, n_folds=1)))
+        except fs.GarmentTouchesBorderError:
+            continue
+    axes = sum(o.axes_matched for o in outcomes)
+    flaps = sum(o.flaps_correct for o in outcomes)
+    # measured when written: 11 analysed, 10 axes right, 6 flaps with IoU ≥ 0.8
+    assert len(outcomes) >= 10
+    assert axes >= 9
+    assert flaps >= 5
+
+
+def test_uint16_millimetres_give_the_same_axes(scene_one_fold, result):
+    mm = np.nan_to_num(scene_one_fold.depth * 1000.0).round().astype(np.uint16)
+    again = fs.analyze(mm, n_folds=1)
+    assert len(again.axes) == 1
+    assert fs.axis.segment_hausdorff(again.axes[0], result.axes[0]) < 5.0
+
+
+def test_unknown_count_and_zero_folds(scene_one_fold):
+    none = fs.analyze(scene_one_fold.depth, n_folds=0)
+    assert none.axes == [] and not none.upper_mask.any() and (none.lower_mask == none.garment_mask).all()
+    assert set(none.labels) <= {"lower", "noise"}
+    unknown = fs.analyze(scene_one_fold.depth)
+    assert unknown.n_folds is None and all(p > 0.5 for p in unknown.axis_probability)
+
+
+def test_bad_input_through_analyze(scene_one_fold):
+    with pytest.raises(fs.DepthShapeError):
+        fs.analyze(np.zeros(10))
+    with pytest.raises(fs.DepthDtypeError):
+        fs.analyze(np.zeros((48, 64), complex))
+    with pytest.raises(fs.NoValidDepthError):
+        fs.analyze(np.full((480, 640), np.nan))
+    with pytest.raises(fs.MethodError, match="unknown method"):
+        fs.analyze(scene_one_fold.depth, method="magic")
+    with pytest.raises(fs.MethodError):
+        fs.analyze(scene_one_fold.depth, n_folds=-1)
+    with pytest.raises(ValueError):  # every input error is a ValueError too
+        fs.analyze(np.zeros((480, 640, 3)))
+
+
+def test_analyze_command(tmp_path, scene_one_fold, capsys):
+    path = tmp_path / "frame.npy"
+    np.save(path, scene_one_fold.depth)
+    out, js = tmp_path / "overlay.png", tmp_path / "result.json"
+    assert main(["analyze", str(path), "--folds", "1", "--out", str(out), "--json", str(js)]) == 0
+    assert out.stat().st_size > 0
+    data = json.loads(js.read_text())
+    assert len(data["axes"]) == 1 and len(data["labels"]) == len(data["edges"]) == len(data["marginals"])
+    assert "axis" in capsys.readouterr().out
+    bad = tmp_path / "bad.npy"
+    np.save(bad, np.zeros(5))
+    assert main(["analyze", str(bad), "--json", str(tmp_path / "never.json")]) == 2
+    assert not (tmp_path / "never.json").exists()

@@ -1,0 +1,142 @@
+"""Stage 5: axis candidates by the rules, on constructed outlines, and the SVM's file format."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from sklearn.calibration import CalibratedClassifierCV
+from sklearn.preprocessing import StandardScaler
+from sklearn.svm import SVC
+
+from foldsense import ModelError
+from foldsense.axis import AXIS_FEATURE_NAMES, CORNER_TYPES, AxisModel, axis_candidates, segment_hausdorff, select_axes
+from foldsense.dictionary import JUNCTION_CLASSES, N_LABELS, JunctionBeliefs, ordering_label
+from foldsense.edges import Edges
+from foldsense.junctions import FEATURE_NAMES, Junctions
+
+
+def _edges(segments, outline, near=None) -> Edges:
+    segs = np.asarray(segments, float)
+    n = len(segs)
+    near = np.full(n, 0.006) if near is None else np.asarray(near, float)
+    return Edges(segs, near, np.zeros(n), near, np.zeros(n), np.asarray(outline, bool), np.arange(n), max_dx=100.0)
+
+
+def _junctions(corners, triads=(), triad_corner=()) -> Junctions:
+    t = len(triads)
+    return Junctions(
+        pairs=np.asarray(corners, np.int64).reshape(-1, 2), corners=np.asarray(corners, np.int64).reshape(-1, 2),
+        triads=np.asarray(triads, np.int64).reshape(-1, 3), triad_corner=np.asarray(triad_corner, np.int64),
+        centre=np.zeros((t, 2)), features=np.zeros((t, 3, len(FEATURE_NAMES))),
+    )
+
+
+def _beliefs(labels) -> JunctionBeliefs:
+    proba = np.zeros((len(labels), N_LABELS))
+    proba[np.arange(len(labels)), labels] = 1.0
+    return JunctionBeliefs(proba, np.asarray(labels, np.int64))
+
+
+# a rectangle, the garment on the left of each edge as displayed (y down): A → D → C → B → A
+A, B, C, D = (0, 0), (100, 0), (100, 60), (0, 60)
+RECT = [[A, D], [D, C], [C, B], [B, A]]
+RECT_CORNERS = [[0, 1], [1, 2], [2, 3], [3, 0]]
+
+
+def test_every_edge_between_two_l_corners_is_a_candidate():
+    cand = axis_candidates(_edges(RECT, [True] * 4), _junctions(RECT_CORNERS), _beliefs([]))
+    assert list(cand.corners.kind) == [CORNER_TYPES.index("L")] * 4
+    assert sorted(cand.edges) == [(0,), (1,), (2,), (3,)]
+    # each candidate runs from the tip before its edge to the tip after it
+    k = cand.edges.index((1,))
+    np.testing.assert_allclose(cand.segment[k], [D, C])
+    assert cand.features.shape == (4, len(AXIS_FEATURE_NAMES))
+    np.testing.assert_allclose(cand.features[k, AXIS_FEATURE_NAMES.index("L_a")], 1.0)  # 100 px over max_dx 100
+
+
+def test_a_straight_corner_is_passed_and_may_end_a_run():
+    # the edge D → C broken in two collinear pieces at M
+    m = (50, 60)
+    segs = [[A, D], [D, m], [m, C], [C, B], [B, A]]
+    corners = [[0, 1], [1, 2], [2, 3], [3, 4], [4, 0]]
+    cand = axis_candidates(_edges(segs, [True] * 5), _junctions(corners), _beliefs([]))
+    assert cand.corners.kind[1] == CORNER_TYPES.index("I")
+    assert {(1,), (1, 2), (2,)} <= set(cand.edges)
+    np.testing.assert_allclose(cand.segment[cand.edges.index((1, 2))], [D, C])
+
+
+def test_an_arrow_starts_a_candidate_only_on_the_edge_it_names_as_axis():
+    # corner 3 (edge 3 → edge 0, at A) with an interior edge 4 leaving A into the garment
+    segs = RECT + [[A, (40, 30)]]
+    arrow1 = JUNCTION_CLASSES.index("arrow-1")
+    for axis_position, starts in ((1, True), (0, False)):
+        # the triad (3, 0, 4); arrow-1's canonical first edge (the axis) at triad position p has
+        # rotation (0 - p) mod 3 as read from the triad's first edge
+        label = int(ordering_label(arrow1, (0 - axis_position) % 3))
+        j = _junctions(RECT_CORNERS, triads=[[3, 0, 4]], triad_corner=[3])
+        cand = axis_candidates(_edges(segs, [True] * 4 + [False]), j, _beliefs([label]))
+        assert cand.corners.kind[3] == CORNER_TYPES.index("arrow")
+        assert cand.corners.axis_edge[3] == [3, 0, 4][axis_position]
+        assert ((0,) in cand.edges) is starts
+        if starts:
+            n_ar = cand.features[cand.edges.index((0,)), AXIS_FEATURE_NAMES.index("N_ar")]
+            assert n_ar == 1.0
+
+
+def test_hausdorff_of_segments():
+    assert segment_hausdorff([(0, 0), (10, 0)], [(0, 0), (10, 0)]) == 0.0
+    assert segment_hausdorff([(0, 0), (10, 0)], [(10, 0), (0, 0)]) == 0.0  # direction does not matter
+    assert segment_hausdorff([(0, 0), (10, 0)], [(0, 3), (14, 3)]) == pytest.approx(5.0)  # (14, 3) to (10, 0)
+
+
+@pytest.fixture(scope="module")
+def packed():
+    rng = np.random.default_rng(0)
+    x = rng.normal(size=(300, len(AXIS_FEATURE_NAMES)))
+    y = (x[:, 0] + 0.5 * x[:, 1] > 0.3).astype(int)
+    scaler = StandardScaler().fit(x)
+    svm = CalibratedClassifierCV(SVC(kernel="poly", degree=5, C=1.0), method="sigmoid", ensemble=False, cv=3)
+    svm.fit(scaler.transform(x), y)
+    return AxisModel.from_sklearn(scaler, svm, {"note": "test"}), scaler, svm, x
+
+
+def test_packed_svm_gives_scikit_learns_probabilities(packed):
+    model, scaler, svm, x = packed
+    np.testing.assert_allclose(model.probability(x), svm.predict_proba(scaler.transform(x))[:, 1], atol=1e-8)
+
+
+def test_svm_file_round_trip_and_tamper(packed, tmp_path):
+    model, _, _, x = packed
+    path = model.save(tmp_path / "axis.npz")
+    back = AxisModel.load(path)
+    np.testing.assert_array_equal(back.probability(x), model.probability(x))
+    assert back.metadata == {"note": "test"}
+    with np.load(path) as z:
+        arrays = {k: z[k] for k in z.files}
+    arrays["dual_coef"] = arrays["dual_coef"] * 1.01
+    np.savez(tmp_path / "changed.npz", **arrays)
+    with pytest.raises(ModelError, match="SHA-256"):
+        AxisModel.load(tmp_path / "changed.npz")
+    np.save(tmp_path / "foreign.npy", np.zeros(3))
+    with pytest.raises(ModelError):
+        AxisModel.load(tmp_path / "foreign.npy")
+
+
+def test_known_count_takes_the_best_and_unknown_thresholds(packed):
+    model, *_ = packed
+    cand = axis_candidates(_edges(RECT, [True] * 4), _junctions(RECT_CORNERS), _beliefs([]))
+    p = model.probability(cand.features)
+    one = select_axes(cand, 1, model)
+    assert len(one) == 1 and one.chosen[0] == int(np.argmax(p))
+    none = select_axes(cand, 0, model)
+    assert len(none) == 0
+    unknown = select_axes(cand, None, model)
+    assert sorted(unknown.chosen.tolist()) == sorted(np.flatnonzero(p > 0.5).tolist())
+    with pytest.raises(ValueError):
+        select_axes(cand, -1, model)
+
+
+def test_the_shipped_svm_loads():
+    model = AxisModel.default()
+    assert model.degree == 5 and model.support_vectors.shape[1] == len(AXIS_FEATURE_NAMES)
+    assert model.metadata["training_config"]["first_seed"] >= 0
