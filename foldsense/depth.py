@@ -397,7 +397,10 @@ def _quadratic_surface(height: np.ndarray, table: np.ndarray, stride: int = 4) -
         keep = (resid > -3 * sigma) & (resid < 2 * sigma)
         if keep.sum() < 12:
             break
-        coef, *_ = np.linalg.lstsq(basis[keep], values[keep], rcond=None)
+        b = basis[keep]
+        # normal equations: the basis is scaled to [-0.5, 0.5], so they are well conditioned, and
+        # a 6×6 solve is ~10× faster than lstsq on the tall matrix
+        coef = np.linalg.solve(b.T @ b, b.T @ values[keep])
     gx = (np.arange(w) / w - 0.5)[None, :]
     gy = (np.arange(h) / h - 0.5)[:, None]
     return (coef[0] + coef[1] * gx + coef[3] * gx * gx) + gy * (coef[2] + coef[4] * gx + coef[5] * gy)

@@ -1,0 +1,42 @@
+"""Time ``foldsense.analyze`` per 640×480 frame, stage by stage.
+
+    python benchmarks/bench_analyze.py [--n 30] [--folds 1] [--method dfs]
+
+Held-out scenes (seeds from 1,000,000) are generated first; the models are loaded by one warm-up
+call; then each frame is analysed once. Prints the median and p90 of every stage (ms, one core).
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+import foldsense as fs
+from foldsense.evaluate import EVAL_SEEDS
+from foldsense.synth import make_scene
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--n", type=int, default=30)
+    parser.add_argument("--folds", type=int, default=1)
+    parser.add_argument("--method", default="dfs")
+    args = parser.parse_args()
+    scenes = [make_scene(s, n_folds=args.folds) for s in range(EVAL_SEEDS.start, EVAL_SEEDS.start + args.n)]
+    fs.analyze(scenes[0].depth, n_folds=args.folds, method=args.method)  # load the models
+    times: dict[str, list[float]] = {}
+    for scene in scenes:
+        try:
+            res = fs.analyze(scene.depth, n_folds=args.folds, method=args.method)
+        except fs.FoldsenseError:
+            continue
+        for k, v in res.timings_ms.items():
+            times.setdefault(k, []).append(v)
+    print(f"{len(times.get('total', []))} frames, {args.folds} fold(s), method {args.method}")
+    for k, v in times.items():
+        print(f"  {k:<11} median {np.median(v):6.1f} ms   p90 {np.percentile(v, 90):6.1f} ms")
+
+
+if __name__ == "__main__":
+    main()
