@@ -179,7 +179,8 @@ def analyze(
     axes = select_axes(axis_candidates(edges, junctions, beliefs), None if n_folds is None else int(n_folds), axis_model)
     tick("axis")
     affinity = layer_affinity(junctions, beliefs)
-    chains = [search_upper_layer(edges, junctions, beliefs, axes, k, search_params, affinity) for k in range(len(axes))]
+    area = float(frame.garment_mask.sum())
+    chains = [search_upper_layer(edges, junctions, beliefs, axes, k, search_params, affinity, area) for k in range(len(axes))]
     tick("search")
     polygons = [flap_polygon(c.axis_segment, c.chain, edges.segments) for c in chains]
     layers = [readonly(polygon_mask(p, frame.shape, frame.garment_mask)) for p in polygons]

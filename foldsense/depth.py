@@ -304,10 +304,13 @@ def fit_table_plane(
     best = planes[np.argmax(inliers - params.ransac_below_penalty * below)]
 
     sigma = t / 2
+    col = np.maximum(np.abs(coords).max(axis=0), 1.0)  # columns scaled to ≤ 1: normal equations are safe
+    scaled = coords / col
     for _ in range(6):
         resid = 1.0 / (coords @ best) - z
         keep = (resid > -3 * sigma) & (resid < 2 * sigma)
-        best, *_ = np.linalg.lstsq(coords[keep], inv_z[keep], rcond=None)
+        a = scaled[keep]
+        best = np.linalg.solve(a.T @ a, a.T @ inv_z[keep]) / col
         resid = 1.0 / (coords @ best) - z
         below_half = -resid[(resid < 0) & (resid > -3 * sigma)]
         if below_half.size > 10:
@@ -328,8 +331,14 @@ def _smooth(values: np.ndarray, sigma_px: float) -> np.ndarray:
     return out
 
 
+def _thinned(values: np.ndarray, at_most: int = 20000) -> np.ndarray:
+    """Every k-th value, so that at most about ``at_most`` remain: a median needs no more."""
+    step = max(values.size // at_most, 1)
+    return values[::step]
+
+
 def _robust_sigma(values: np.ndarray) -> float:
-    values = values[np.isfinite(values)]
+    values = _thinned(values[np.isfinite(values)])
     if values.size == 0:
         return 0.0
     return 1.4826 * float(np.median(np.abs(values - np.median(values))))
@@ -412,7 +421,7 @@ def _lower_sigma(values: np.ndarray, valid: np.ndarray) -> float:
     The table's noise is symmetric and the garment lies only above it, so the lower half of the
     residual distribution measures the noise without being biased by the garment.
     """
-    below = values[valid & (values < 0)]
+    below = _thinned(values[valid & (values < 0)])
     return 1.4826 * float(np.median(-below)) if below.size > 10 else 0.0
 
 
@@ -459,8 +468,7 @@ def _segment(height: np.ndarray, valid: np.ndarray, params: DepthParams) -> np.n
 def _largest_seeded(region: np.ndarray, seeds: np.ndarray) -> np.ndarray | None:
     """The largest 8-connected component of ``region`` that contains a ``seeds`` pixel."""
     n, labels, stats, _ = cv2.connectedComponentsWithStats(region.astype(np.uint8), connectivity=8)
-    seeded = np.zeros(n, dtype=bool)
-    seeded[np.unique(labels[seeds & region])] = True
+    seeded = np.bincount(labels[seeds & region], minlength=n)[:n] > 0
     seeded[0] = False
     if not seeded.any():
         return None
@@ -553,8 +561,8 @@ def prepare_depth(
                 # missed the garment, its own edges can pose as band edges). Between its edges
                 # the sawtooth climbs back, so both are compared after taking out a smooth
                 # surface, as the warp removal below will.
-                before = height - _quadratic_surface(np.nan_to_num(height), table)
-                after = corrected - _quadratic_surface(np.nan_to_num(corrected), table)
+                before = height - _quadratic_surface(height, table)
+                after = corrected - _quadratic_surface(corrected, table)
                 if _robust_sigma(after[table]) < _robust_sigma(before[table]):
                     height = corrected
     if params.remove_warp:
@@ -562,7 +570,7 @@ def prepare_depth(
         # the sawtooth between its edges is a smooth slope that would hide thin cloth
         for _ in range(2):  # the second pass sees the thin cloth the first mask missed
             table = valid & ~cv2.dilate(mask.astype(np.uint8), np.ones((9, 9), np.uint8)).astype(bool)
-            height = height - _quadratic_surface(np.nan_to_num(height), table)
+            height = height - _quadratic_surface(height, table)
             mask = _segment(height, valid, params)
     elif params.remove_bands:
         mask = _segment(height, valid, params)

@@ -16,7 +16,9 @@ The search is the tuple ⟨E, A, T⟩ of the paper:
   actions are tried best first;
 * **search**: depth first. A path that cannot be extended (a dead end) or whose polygon with the
   axis intersects itself is refuted, and the search returns to the last branch and takes its next
-  action, never the refuted edge again on that branch.
+  action, never the refuted edge again on that branch. Two additions to the paper: a closed
+  polygon covering (almost) the whole garment is refuted too, and when the named start leads
+  nowhere the other edges leaving the axis's end are tried.
 
 The found chain plus the axis closes the flap's polygon (:mod:`foldsense.layers`).
 """
@@ -53,6 +55,14 @@ class SearchParams:
         start, a gap in the detected outline), the edges starting within this fraction of
         ``max_dx`` of its end are its actions, nearest first (at most ``bridge_options``).
     bridge_options : int
+    start_frac : float
+        Besides the start edge the axis-end junction names, the search may start on any edge
+        beginning within this fraction of ``max_dx`` of the axis's end (nearest first), when
+        the named start leads nowhere.
+    max_flap_fraction : float
+        A closed chain whose polygon covers more than this fraction of the garment is refuted:
+        something of the lower layer stays visible (it is the walk around the whole outline that
+        a wrong start at an L corner makes).
     """
 
     max_edges: int = 40
@@ -60,6 +70,8 @@ class SearchParams:
     close_frac: float = 0.05
     bridge_frac: float = 0.15
     bridge_options: int = 3
+    start_frac: float = 0.1
+    max_flap_fraction: float = 0.95
 
 
 @dataclass(frozen=True, slots=True)
@@ -167,6 +179,7 @@ def search_upper_layer(
     k: int = 0,
     params: SearchParams = SearchParams(),
     affinity: dict | None = None,
+    garment_area_px: float | None = None,
 ) -> FlapChain:
     """Depth-first search for the flap of chosen axis ``k``.
 
@@ -179,6 +192,8 @@ def search_upper_layer(
     params : SearchParams
     affinity : dict, optional
         :func:`layer_affinity`, when already computed for the frame.
+    garment_area_px : float, optional
+        The garment's area (pixels), for ``params.max_flap_fraction``; no limit when None.
 
     Returns
     -------
@@ -213,12 +228,20 @@ def search_upper_layer(
         score = {j: affinity.get((min(i, j), max(i, j)), 0.5) for j in options}
         return sorted(options, key=lambda j: -score[j])
 
-    # starts: the named edge, else any non-axis edge leaving the axis's end
-    if start >= 0 and start not in banned:
-        first = [start]
-    else:
-        first = [j for j in np.flatnonzero(np.hypot(*(seg[:, 0] - q_axis).T) < params.close_frac * edges.max_dx * 2).tolist()
-                 if j not in banned]
+    # starts: the named edge, then the other edges leaving the axis's end, nearest first
+    from_q = np.hypot(*(seg[:, 0] - q_axis).T)
+    others = [int(j) for j in np.argsort(from_q, kind="stable")
+              if from_q[j] < params.start_frac * edges.max_dx and j not in banned and j != start]
+    first = ([start] if start >= 0 and start not in banned else []) + others
+    max_area = np.inf if garment_area_px is None else params.max_flap_fraction * garment_area_px
+
+    def acceptable(points: list) -> bool:
+        if _crosses_path(points, [tuple(p_axis)]):
+            return False
+        xy = np.asarray(points)
+        area = 0.5 * abs(float(np.dot(xy[:, 0], np.roll(xy[:, 1], -1)) - np.dot(xy[:, 1], np.roll(xy[:, 0], -1))))
+        return area <= max_area
+
     expansions = 0
     for s in first:
         # stack of (path, points, remaining options at the last edge)
@@ -229,8 +252,10 @@ def search_upper_layer(
         stack = [ranked(s, set(path))]
         expansions += 1
         while path and expansions < params.max_expansions:
-            if closes(path[-1]) and not _crosses_path(points, [tuple(p_axis)]):
+            if closes(path[-1]) and acceptable(points):
                 return FlapChain(axis_edges, segment, tuple(path), expansions)
+            if closes(path[-1]) and path[-1] == goal:
+                stack[-1] = []  # the goal closes a polygon the flap cannot be: refute it
             if len(path) >= params.max_edges or not stack[-1]:
                 path.pop()  # dead end: refute the last edge and return to the previous branch
                 stack.pop()

@@ -228,9 +228,14 @@ def collect_axis_samples(seeds, *, match_frac: float = 0.07, progress: bool = Tr
         cand = axis_candidates(edges, junctions, classify_junctions(junctions, dictionary))
         if len(cand) == 0:
             continue
-        xs.append(cand.features)
-        ys.append(axis_truth(cand.segment, scene.axes, match_frac * garment_extent_px(scene.garment_mask)).astype(np.int64))
-        ss.append(np.full(len(cand), int(seed)))
+        truth = axis_truth(cand.segment, scene.axes, match_frac * garment_extent_px(scene.garment_mask))
+        # a run sharing edges with a true axis without matching it (a piece of the axis, or the axis
+        # run on into the next edge) is neither: it is left out rather than taught as a negative
+        on_axis = set().union(*(set(cand.edges[i]) for i in np.flatnonzero(truth)))
+        keep = truth | np.array([not (set(r) & on_axis) for r in cand.edges], bool)
+        xs.append(cand.features[keep])
+        ys.append(truth[keep].astype(np.int64))
+        ss.append(np.full(int(keep.sum()), int(seed)))
     if not xs:
         return Samples(np.zeros((0, len(AXIS_FEATURE_NAMES))), np.zeros(0, np.int64), np.zeros(0, bool), np.zeros(0, np.int64))
     y = np.concatenate(ys)
