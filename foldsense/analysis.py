@@ -8,10 +8,12 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
 from .axis import Axes, AxisModel, axis_candidates, select_axes
+from .graph import GraphResult, infer_labels
 from .depth import DEPTH_SCALE_MM, prepare_depth
 from .dictionary import JunctionBeliefs, JunctionDictionary, classify_junctions
 from .edges import EdgeParams, Edges, detect_edges
@@ -26,7 +28,7 @@ __all__ = ["LABEL_NAMES", "METHODS", "Analysis", "analyze"]
 LABEL_NAMES = tuple(str(label) for label in Label)
 """("axis", "upper", "lower", "noise"): the order of the labels and of the marginals' columns."""
 
-METHODS = ("dfs",)
+METHODS = ("dfs", "graph")
 """Inference methods :func:`analyze` knows."""
 
 
@@ -44,6 +46,9 @@ class Analysis:
         The flap folded over each axis, same order; all False where its search failed.
     upper_mask, lower_mask, garment_mask : (H, W) bool
         The flaps' union; the garment minus it; the garment.
+    upper_prob : (H, W) float32
+        Probability that a pixel lies on a flap: for "graph", the axis hypotheses' flaps weighted by
+        their posterior; for "dfs", the upper mask as 0/1.
     polygons : list of (V, 2) float
         Each flap's polygon (pixels); empty where its search failed.
     edges : (N, 2, 2) float
@@ -58,19 +63,22 @@ class Analysis:
     n_folds : int or None
         The number of folds asked for (None = unknown).
     timings_ms : dict
-        Milliseconds per stage ("depth", "edges", "junctions", "dictionary", "axis", "search",
-        "layers") and "total".
+        Milliseconds per stage ("depth", "edges", "junctions", "dictionary", "axis", then "search"
+        for "dfs" or "graph", "layers") and "total".
     frame : DepthFrame
     edge_set : Edges
     beliefs : JunctionBeliefs
     axis_set : Axes
         Every axis candidate with its features and probability.
+    graph_result : GraphResult or None
+        For "graph": hypotheses, their posteriors, treewidth and the inference path.
     """
 
     axes: list
     axis_probability: list
     layers: list
     upper_mask: np.ndarray
+    upper_prob: np.ndarray
     lower_mask: np.ndarray
     garment_mask: np.ndarray
     polygons: list
@@ -85,6 +93,7 @@ class Analysis:
     edge_set: Edges | None = None
     beliefs: JunctionBeliefs | None = None
     axis_set: Axes | None = None
+    graph_result: GraphResult | None = None
 
     def to_dict(self) -> dict:
         """A JSON-ready summary: axes, polygons, edges with labels and marginals, timings."""
@@ -113,6 +122,7 @@ def analyze(
     n_folds: int | None = None,
     method: str = "dfs",
     *,
+    graph: str | Path = "full",
     intrinsics: Intrinsics = KINECT,
     depth_scale: float = DEPTH_SCALE_MM,
     dictionary: JunctionDictionary | None = None,
@@ -132,7 +142,11 @@ def analyze(
         The number of folds when known (the most probable axes are kept), None when not (every
         candidate the axis SVM accepts).
     method : str
-        The inference: "dfs", the paper's depth-first search for the upper layer.
+        The inference: "dfs" (the default), the paper's depth-first search for the upper layer;
+        "graph", one discrete factor graph labelling every edge jointly (:mod:`foldsense.graph`;
+        work in progress: it does not yet beat "dfs", so it is not the default).
+    graph : str or Path
+        For "graph": a model name in ``graphs/`` ("full", "no_triads", …) or a TOML spec's path.
     intrinsics : Intrinsics
         The camera (pixels).
     depth_scale : float
@@ -176,28 +190,46 @@ def analyze(
     tick("junctions")
     beliefs = classify_junctions(junctions, dictionary)
     tick("dictionary")
-    axes = select_axes(axis_candidates(edges, junctions, beliefs), None if n_folds is None else int(n_folds), axis_model)
+    candidates = axis_candidates(edges, junctions, beliefs)
+    axes = select_axes(candidates, None if n_folds is None else int(n_folds), axis_model)
     tick("axis")
     affinity = layer_affinity(junctions, beliefs)
     area = float(frame.garment_mask.sum())
-    chains = [search_upper_layer(edges, junctions, beliefs, axes, k, search_params, affinity, area) for k in range(len(axes))]
-    tick("search")
+    graph_result = None
+    if method == "dfs":
+        chains = [search_upper_layer(edges, junctions, beliefs, axes, k, search_params, affinity, area)
+                  for k in range(len(axes))]
+        labels = edge_labels(len(edges), edges.outline, [c.axis_edges for c in chains], [c.chain for c in chains])
+        marginals = np.zeros((len(edges), len(LABEL_NAMES)))
+        marginals[np.arange(len(edges)), labels] = 1.0
+        tick("search")
+    else:
+        graph_result = infer_labels(edges, junctions, beliefs, Axes(np.zeros(0, np.int64), axes.probability, candidates),
+                                    affinity, None if n_folds is None else int(n_folds), graph)
+        tick("graph")
+        axes = Axes(np.asarray(graph_result.chosen, np.int64), axes.probability, candidates)
+        upper = {int(e) for e in np.flatnonzero(graph_result.labels == int(Label.UPPER))}
+        chains = [search_upper_layer(edges, junctions, beliefs, axes, k, search_params, affinity, area, allowed=upper)
+                  for k in range(len(axes))]
+        labels = graph_result.labels.astype(np.uint8)
+        marginals = graph_result.marginals
     polygons = [flap_polygon(c.axis_segment, c.chain, edges.segments) for c in chains]
     layers = [readonly(polygon_mask(p, frame.shape, frame.garment_mask)) for p in polygons]
-    upper = np.zeros(frame.shape, bool)
+    upper_mask = np.zeros(frame.shape, bool)
     for layer in layers:
-        upper |= layer
+        upper_mask |= layer
     lower = lower_layer(frame.garment_mask, layers)
-    labels = edge_labels(len(edges), edges.outline, [c.axis_edges for c in chains], [c.chain for c in chains])
-    marginals = np.zeros((len(edges), len(LABEL_NAMES)))
-    marginals[np.arange(len(edges)), labels] = 1.0
+    upper_prob = upper_mask.astype(np.float32)
+    if graph_result is not None and len(graph_result.hypotheses):
+        upper_prob = _upper_probability(frame, edges, junctions, beliefs, candidates, graph_result, search_params, affinity, area)
     tick("layers")
     times["total"] = 1e3 * (last - t0)
     return Analysis(
         axes=[tuple(map(tuple, np.asarray(s, float))) for s in axes.segments],
         axis_probability=[float(axes.probability[i]) for i in axes.chosen],
         layers=layers,
-        upper_mask=readonly(upper),
+        upper_mask=readonly(upper_mask),
+        upper_prob=readonly(upper_prob),
         lower_mask=readonly(lower),
         garment_mask=frame.garment_mask,
         polygons=polygons,
@@ -212,4 +244,22 @@ def analyze(
         edge_set=edges,
         beliefs=beliefs,
         axis_set=axes,
+        graph_result=graph_result,
     )
+
+
+def _upper_probability(frame, edges, junctions, beliefs, candidates, graph_result, search_params, affinity, area) -> np.ndarray:
+    """P(pixel is on a flap): each hypothesis's flaps (closed by its MAP upper edges), weighted by its posterior."""
+    prob = np.zeros(frame.shape, np.float32)
+    for combo, labels, w in zip(graph_result.hypotheses, graph_result.hypothesis_labels,
+                                graph_result.hypothesis_probability, strict=True):
+        if not combo or w < 1e-3:
+            continue
+        axes = Axes(np.asarray(combo, np.int64), np.zeros(len(candidates)), candidates)
+        upper = {int(e) for e in np.flatnonzero(labels == int(Label.UPPER))}
+        covered = np.zeros(frame.shape, bool)
+        for k in range(len(combo)):
+            chain = search_upper_layer(edges, junctions, beliefs, axes, k, search_params, affinity, area, allowed=upper)
+            covered |= polygon_mask(flap_polygon(chain.axis_segment, chain.chain, edges.segments), frame.shape, frame.garment_mask)
+        prob += np.float32(w) * covered
+    return np.clip(prob, 0.0, 1.0)

@@ -180,6 +180,7 @@ def search_upper_layer(
     params: SearchParams = SearchParams(),
     affinity: dict | None = None,
     garment_area_px: float | None = None,
+    allowed: set | None = None,
 ) -> FlapChain:
     """Depth-first search for the flap of chosen axis ``k``.
 
@@ -194,6 +195,8 @@ def search_upper_layer(
         :func:`layer_affinity`, when already computed for the frame.
     garment_area_px : float, optional
         The garment's area (pixels), for ``params.max_flap_fraction``; no limit when None.
+    allowed : set of int, optional
+        Only these edges may be on the chain (the factor graph's upper edges); all when None.
 
     Returns
     -------
@@ -209,6 +212,8 @@ def search_upper_layer(
     for i, j in junctions.pairs.tolist():
         succ.setdefault(i, []).append(j)
     banned = set(axis_edges)
+    if allowed is not None:
+        banned |= set(range(len(edges))) - set(allowed)
     seg = edges.segments
     p_axis, q_axis = segment[0], segment[1]
     close = params.close_frac * edges.max_dx

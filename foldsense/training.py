@@ -34,6 +34,9 @@ __all__ = [
     "train_axis_model",
     "axis_truth",
     "garment_extent_px",
+    "GraphTrainingConfig",
+    "collect_edge_samples",
+    "train_edge_model",
 ]
 
 
@@ -288,4 +291,98 @@ def train_axis_model(
         raise ModelError("the packed axis SVM disagrees with scikit-learn")
     if out_dir is not None:
         model.save(Path(out_dir) / AXIS_MODEL_FILE)
+    return model
+
+
+# --- the factor graph's learned tables ----------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class GraphTrainingConfig:
+    """How the shipped edge classifier and continuity table of the factor graph are made.
+
+    Attributes
+    ----------
+    scenes : int
+        Training scenes from ``first_seed``; folds cycle 0, 1, 2.
+    first_seed : int
+        Apart from the dictionary's and the axis SVM's seeds: the edge features read both models.
+    c : float
+        Inverse regularisation of the logistic regression.
+    """
+
+    scenes: int = 300
+    first_seed: int = 300_000
+    c: float = 1.0
+
+    def __post_init__(self) -> None:
+        last = self.first_seed + self.scenes - 1
+        if self.first_seed not in TRAIN_SEEDS or last not in TRAIN_SEEDS:
+            raise ValueError(f"training seeds {self.first_seed}..{last} leave the training range {TRAIN_SEEDS}")
+
+
+def collect_edge_samples(seeds, *, progress: bool = True):
+    """Edge features, true labels and the true label pairs of junction links, one scene per seed."""
+    from .axis import axis_candidates, select_axes
+    from .depth import prepare_depth
+    from .dictionary import classify_junctions
+    from .edges import detect_edges
+    from .errors import FoldsenseError
+    from .graph import edge_features
+    from .junctions import find_junctions
+    from .search import layer_affinity
+    from .truth import match_edges
+
+    xs, ys, pair_labels = [], [], []
+    for seed in tqdm(list(seeds), desc="scenes", unit="scene", disable=not progress):
+        scene = make_scene(int(seed), n_folds=int(seed) % 3)
+        try:
+            frame = prepare_depth(scene.depth, intrinsics=scene.intrinsics)
+        except FoldsenseError:
+            continue
+        edges = detect_edges(frame)
+        if len(edges) == 0:
+            continue
+        junctions = find_junctions(edges)
+        beliefs = classify_junctions(junctions)
+        axes = select_axes(axis_candidates(edges, junctions, beliefs), None)
+        affinity = layer_affinity(junctions, beliefs)
+        label = match_edges(edges, scene).label.astype(np.int64)
+        xs.append(edge_features(edges, junctions, affinity, axes))
+        ys.append(label)
+        if len(junctions.pairs):
+            pair_labels.append(label[junctions.pairs])
+    x = np.concatenate(xs)
+    y = np.concatenate(ys)
+    pairs = np.concatenate(pair_labels) if pair_labels else np.zeros((0, 2), np.int64)
+    return x, y, pairs
+
+
+def train_edge_model(config: GraphTrainingConfig = GraphTrainingConfig(), out_dir: str | Path | None = None, *,
+                     progress: bool = True):
+    """Fit the unary edge classifier and the continuity table; optionally save them."""
+    from sklearn.linear_model import LogisticRegression
+    from sklearn.preprocessing import StandardScaler
+
+    from .graph import EDGE_MODEL_FILE, EdgeUnaryModel
+
+    x, y, pairs = collect_edge_samples(range(config.first_seed, config.first_seed + config.scenes), progress=progress)
+    scaler = StandardScaler().fit(x)
+    clf = LogisticRegression(C=config.c, max_iter=2000).fit(scaler.transform(x), y)
+    if list(clf.classes_) != [0, 1, 2, 3]:
+        raise ValueError("the training scenes did not give edges of all four labels")
+    # continuity: how much more often two linked edges carry labels (a, b) than chance
+    joint = np.ones((4, 4))  # add-one smoothing
+    np.add.at(joint, (pairs[:, 0], pairs[:, 1]), 1.0)
+    joint /= joint.sum()
+    marginal = np.bincount(y, minlength=4) / len(y)
+    pair_table = joint / np.outer(marginal, marginal)
+    model = EdgeUnaryModel(
+        mean=scaler.mean_, scale=scaler.scale_, coef=clf.coef_, intercept=clf.intercept_, pair_table=pair_table,
+        metadata={"training_config": asdict(config), "edges": int(len(y)), "pairs": int(len(pairs)),
+                  "label_counts": np.bincount(y, minlength=4).tolist(), "train_accuracy": float(clf.score(scaler.transform(x), y)),
+                  "foldsense": __version__, "scikit_learn": sklearn.__version__},
+    )
+    if out_dir is not None:
+        model.save(Path(out_dir) / EDGE_MODEL_FILE)
     return model

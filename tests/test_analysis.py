@@ -29,6 +29,7 @@ def test_result_contract(result, scene_one_fold):
     h, w = scene_one_fold.depth.shape
     n = len(result.edges)
     assert result.method == "dfs" and result.n_folds == 1
+    assert result.upper_prob.dtype == np.float32 and ((result.upper_prob > 0.5) == result.upper_mask).all()
     assert len(result.axes) == 1 and len(result.layers) == 1 and len(result.axis_probability) == 1
     (x1, y1), (x2, y2) = result.axes[0]
     assert all(isinstance(v, float) for v in (x1, y1, x2, y2))
@@ -105,3 +106,21 @@ def test_analyze_command(tmp_path, scene_one_fold, capsys):
     np.save(bad, np.zeros(5))
     assert main(["analyze", str(bad), "--json", str(tmp_path / "never.json")]) == 2
     assert not (tmp_path / "never.json").exists()
+
+
+def test_graph_method_contract(scene_one_fold):
+    res = fs.analyze(scene_one_fold.depth, n_folds=1, method="graph", graph="full")
+    assert res.method == "graph" and len(res.axes) == 1
+    np.testing.assert_allclose(res.marginals.sum(axis=1), 1.0, atol=1e-9)
+    assert res.upper_prob.shape == res.garment_mask.shape
+    assert 0.0 <= float(res.upper_prob.min()) and float(res.upper_prob.max()) <= 1.0
+    assert not res.upper_prob[~res.garment_mask].any()
+    gr = res.graph_result
+    assert gr.treewidth >= 1 and gr.path.startswith("exact")
+    np.testing.assert_allclose(gr.hypothesis_probability.sum(), 1.0)
+    # the MAP labels the chosen axis's edges "axis" and no other edge
+    axis_edges = {e for run in gr.axes for e in run}
+    assert {i for i, name in enumerate(res.labels) if name == "axis"} == axis_edges
+    assert "graph" in res.timings_ms
+    with pytest.raises(fs.SpecError):
+        fs.analyze(scene_one_fold.depth, method="graph", graph="no_such_model")

@@ -1,0 +1,720 @@
+"""Stage 6: the factor-graph reformulation — every edge labelled jointly (gtsam's discrete module).
+
+One discrete variable per detected edge, domain :data:`LABELS` = (axis, upper, lower, noise). The
+factor families (each can be switched off by a model spec in ``graphs/``):
+
+``unary``
+    Each edge's own evidence: an edge classifier (multinomial logistic regression on
+    :data:`EDGE_FEATURE_NAMES`: outline flag, depth step, heights, length, position, the axis
+    SVM's probability, its junction links) gives P(upper / lower / noise | edge), raised to a
+    temperature.
+``continuity``
+    For every junction pair (the end of edge i near the start of edge j): a 4×4 table of label
+    compatibilities, the ratio P(x_i, x_j | linked) / P(x_i) P(x_j) learned from training scenes;
+    where a triad holds the pair, times the dictionary's reading of that pair (below, marginalised).
+``triads``
+    For every triad: Σ_k P_forest(k) · P(x_a, x_b, x_c | k) — the forest's class probabilities
+    turned into label compatibilities: each class (with its rotation) says which edge is the fold,
+    which two share a layer and which is noise (:func:`triad_label_table`).
+``closure``
+    For every edge and each of its ends: if the edge is axis or upper, exactly one of the edges
+    linked at that end is axis or upper (the flap's outline is closed); a soft factor, violated
+    at weight ``closure_violation``.
+``axis_count``
+    The number of folds. Conditioning, not a factor over all edges: the axis is one of the axis
+    stage's candidates, so the model is solved once per *hypothesis* — a set of non-overlapping
+    candidates clamped to axis, every other edge barred from it — and the hypotheses are combined
+    exactly: P(h | image) ∝ prior(h) · Z_h, where prior(h) holds the SVM's probabilities and the
+    count (exactly ``n_folds`` when known, a prior over 0, 1, 2 when not) and Z_h is the
+    hypothesis's partition function. The MAP is the best hypothesis's max-product labelling; the
+    marginals are the mixture of the hypotheses' sum-product marginals.
+
+Without ``axis_count`` the hypotheses are every candidate set up to two axes with a flat count
+prior. Inference is exact (variable elimination with a min-fill ordering). Edges the unary factor
+calls noise with probability ≥ ``prune_noise`` are fixed to noise before the graph is built;
+if the treewidth of what is left exceeds ``max_treewidth`` the weakest factors (triads, then
+closure) are dropped until it fits, and the result records which path the frame took.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import itertools
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .axis import Axes
+from .dictionary import JUNCTION_CLASSES, N_LABELS, JunctionBeliefs, decode_label
+from .edges import Edges
+from .errors import ModelError, SpecError
+from .junctions import Junctions
+from .types import Label
+
+__all__ = [
+    "LABELS",
+    "EDGE_FEATURE_NAMES",
+    "FACTOR_FAMILIES",
+    "GraphSpec",
+    "EdgeUnaryModel",
+    "GraphResult",
+    "load_spec",
+    "edge_features",
+    "triad_label_table",
+    "build_hypothesis_graph",
+    "infer_labels",
+    "junction_links",
+]
+
+LABELS = tuple(str(label) for label in Label)
+"""("axis", "upper", "lower", "noise")."""
+A, U, L, N = (int(Label.AXIS), int(Label.UPPER), int(Label.LOWER), int(Label.NOISE))
+
+FACTOR_FAMILIES = ("unary", "continuity", "triads", "closure", "axis_count")
+
+EDGE_FEATURE_NAMES = (
+    "outline", "step_mm", "near_rel", "far_rel", "length", "centre_dist", "axis_p",
+    "n_in", "n_out", "affinity_in", "affinity_out",
+)
+"""Inputs of the unary edge classifier (see :func:`edge_features`)."""
+
+
+# --- model specs --------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class GraphSpec:
+    """A declarative factor-graph model: which families, and their parameters.
+
+    Attributes
+    ----------
+    name : str
+    families : tuple of str
+        A subset of :data:`FACTOR_FAMILIES`.
+    unary_temperature, continuity_temperature, triad_temperature : float
+        Exponents of the families' tables (1 = as learned; 0 = switched off).
+    closure_violation : float
+        Weight (in (0, 1]) of a labelling that leaves a flap's outline open at an edge end.
+    floor : float
+        Smallest probability any learned table entry keeps (so no evidence is ever certain).
+    hypotheses : int
+        Axis candidates (most probable first) the hypotheses are drawn from.
+    count_prior : tuple of float
+        Prior of 0, 1 and 2 folds when the count is unknown.
+    prune_noise : float
+        Edges the unary calls noise at least this surely are fixed to noise.
+    bridge_frac : float
+        An edge end with no junction link is linked to the (at most two) nearest edge ends within
+        this fraction of ``max_dx`` (a gap in the detected outline), as the search does.
+    max_treewidth : int
+        Above it, triads and then closure factors are dropped (the fallback).
+    """
+
+    name: str = "full"
+    families: tuple = FACTOR_FAMILIES
+    unary_temperature: float = 1.0
+    continuity_temperature: float = 1.0
+    triad_temperature: float = 1.0
+    closure_violation: float = 0.05
+    floor: float = 1e-3
+    hypotheses: int = 4
+    count_prior: tuple = (0.34, 0.33, 0.33)
+    prune_noise: float = 0.97
+    bridge_frac: float = 0.15
+    max_treewidth: int = 7
+
+    def __post_init__(self) -> None:
+        unknown = set(self.families) - set(FACTOR_FAMILIES)
+        if unknown:
+            raise SpecError(f"unknown factor families {sorted(unknown)}; known: {', '.join(FACTOR_FAMILIES)}")
+        if not 0 < self.closure_violation <= 1 or not 0 < self.floor < 1:
+            raise SpecError("closure_violation must lie in (0, 1] and floor in (0, 1)")
+        if self.hypotheses < 1 or len(self.count_prior) != 3 or min(self.count_prior) < 0:
+            raise SpecError("hypotheses must be ≥ 1 and count_prior three non-negative numbers")
+        object.__setattr__(self, "families", tuple(self.families))
+        object.__setattr__(self, "count_prior", tuple(float(v) for v in self.count_prior))
+
+    def has(self, family: str) -> bool:
+        return family in self.families
+
+
+def _graphs_dir() -> Path:
+    """The specs: the repository's ``graphs/`` in a checkout, ``foldsense/graphs`` when installed."""
+    checkout = Path(__file__).resolve().parent.parent / "graphs"
+    installed = Path(__file__).resolve().parent / "graphs"
+    return installed if installed.is_dir() else checkout
+
+
+def load_spec(spec: "str | Path | GraphSpec") -> GraphSpec:
+    """A :class:`GraphSpec` from a model name in the package's ``graphs/`` (e.g. "full") or a TOML path.
+
+    Raises
+    ------
+    SpecError
+        No such model, unreadable TOML, or unknown keys/values.
+    """
+    import tomllib
+
+    if isinstance(spec, GraphSpec):
+        return spec
+    path = Path(spec)
+    if path.suffix != ".toml":
+        path = _graphs_dir() / f"{spec}.toml"
+    if not path.is_file():
+        known = sorted(p.stem for p in _graphs_dir().glob("*.toml"))
+        raise SpecError(f"no factor-graph model {str(spec)!r}; known: {', '.join(known)}")
+    try:
+        data = tomllib.loads(path.read_text())
+    except (OSError, tomllib.TOMLDecodeError) as exc:
+        raise SpecError(f"{path.name} is not a readable TOML model spec ({exc})") from exc
+    model = dict(data.get("model", {}))
+    params = dict(data.get("parameters", {}))
+    allowed = set(GraphSpec.__dataclass_fields__) - {"name", "families"}
+    if set(params) - allowed:
+        raise SpecError(f"{path.name}: unknown parameters {sorted(set(params) - allowed)}")
+    try:
+        return GraphSpec(name=str(model.get("name", path.stem)), families=tuple(model.get("families", FACTOR_FAMILIES)),
+                         **params)
+    except TypeError as exc:
+        raise SpecError(f"{path.name}: {exc}") from exc
+
+
+# --- the unary edge classifier ------------------------------------------------------------------
+
+
+def edge_features(edges: Edges, junctions: Junctions, affinity: dict, axes: Axes | None) -> np.ndarray:
+    """(N, len(EDGE_FEATURE_NAMES)) evidence of every edge, scale-free where it can be.
+
+    ``near_rel``/``far_rel`` are the side heights over the median near height of the outline
+    edges; ``length`` and ``centre_dist`` (edge midpoint to the mean midpoint of the outline)
+    are over ``max_dx``; ``axis_p`` is the largest SVM probability of a candidate holding the
+    edge; ``n_in``/``n_out`` count junction links at its start/end, ``affinity_*`` the largest
+    same-layer probability of those links.
+    """
+    n = len(edges)
+    if n == 0:
+        return np.zeros((0, len(EDGE_FEATURE_NAMES)))
+    scale = max(float(edges.max_dx), 1.0)
+    ref = max(float(np.median(edges.near_height[edges.outline])) if edges.outline.any() else float(np.median(edges.near_height)), 1e-4)
+    mid = edges.segments.mean(axis=1)
+    centre = mid[edges.outline].mean(axis=0) if edges.outline.any() else mid.mean(axis=0)
+    axis_p = np.zeros(n)
+    if axes is not None:
+        for run, p in zip(axes.candidates.edges, axes.probability, strict=True):
+            idx = list(run)
+            axis_p[idx] = np.maximum(axis_p[idx], p)
+    n_in, n_out = np.zeros(n), np.zeros(n)
+    aff_in, aff_out = np.zeros(n), np.zeros(n)
+    for i, j in junctions.pairs.tolist():
+        n_out[i] += 1
+        n_in[j] += 1
+        a = affinity.get((min(i, j), max(i, j)), 0.5)
+        aff_out[i] = max(aff_out[i], a)
+        aff_in[j] = max(aff_in[j], a)
+    return np.stack([
+        edges.outline.astype(float), 1e3 * edges.step, edges.near_height / ref, edges.far_height / ref,
+        edges.length / scale, np.hypot(*(mid - centre).T) / scale, axis_p, n_in, n_out, aff_in, aff_out,
+    ], axis=1)
+
+
+_UNARY_ARRAYS = ("mean", "scale", "coef", "intercept", "pair_table")
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class EdgeUnaryModel:
+    """The learned tables of the graph: the unary edge classifier and the continuity table.
+
+    Attributes
+    ----------
+    mean, scale : (F,) float
+        Feature standardisation.
+    coef : (4, F) float, intercept : (4,) float
+        Multinomial logistic regression over :data:`LABELS` (the axis row is fitted too, but the
+        graph takes axis evidence from the axis hypotheses).
+    pair_table : (4, 4) float
+        P(x_i, x_j | i → j linked) / (P(x_i) P(x_j)) over training scenes, rows = the earlier edge.
+    metadata : dict
+    """
+
+    mean: np.ndarray
+    scale: np.ndarray
+    coef: np.ndarray
+    intercept: np.ndarray
+    pair_table: np.ndarray
+    metadata: dict = field(default_factory=dict)
+
+    def probability(self, features: np.ndarray) -> np.ndarray:
+        """(N, 4) label probabilities of feature rows."""
+        z = (np.asarray(features, float) - self.mean) / self.scale
+        logits = z @ self.coef.T + self.intercept
+        logits -= logits.max(axis=1, keepdims=True)
+        p = np.exp(logits)
+        return p / p.sum(axis=1, keepdims=True)
+
+    def _digest(self) -> str:
+        h = hashlib.sha256()
+        for name in _UNARY_ARRAYS:
+            h.update(np.ascontiguousarray(getattr(self, name), dtype=np.float64).tobytes())
+        return h.hexdigest()
+
+    def save(self, path: str | Path) -> Path:
+        """Write as a compressed ``.npz`` of plain arrays (no pickles), atomically."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        header = {"format": "foldsense.EdgeUnaryModel", "format_version": 1, "feature_names": list(EDGE_FEATURE_NAMES),
+                  "sha256": self._digest(), "metadata": self.metadata}
+        tmp = path.with_name(path.name + ".part")
+        with open(tmp, "wb") as fh:
+            np.savez_compressed(fh, header=np.array(json.dumps(header)), **{k: getattr(self, k) for k in _UNARY_ARRAYS})
+        tmp.replace(path)
+        return path
+
+    @classmethod
+    def load(cls, path: str | Path) -> "EdgeUnaryModel":
+        """Read a model written by :meth:`save`; anything else, or a changed file, is a :class:`ModelError`."""
+        path = Path(path)
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                header = json.loads(str(z["header"]))
+                arrays = {k: np.asarray(z[k], float) for k in _UNARY_ARRAYS}
+        except FileNotFoundError as exc:
+            raise ModelError(f"no model file at {path}") from exc
+        except (KeyError, ValueError, TypeError, OSError, json.JSONDecodeError) as exc:
+            raise ModelError(f"{path.name} is not a foldsense edge model ({exc})") from exc
+        if header.get("format") != "foldsense.EdgeUnaryModel" or header.get("feature_names") != list(EDGE_FEATURE_NAMES):
+            raise ModelError(f"{path.name} is not a foldsense edge model for this version")
+        f = len(EDGE_FEATURE_NAMES)
+        shapes = {"mean": (f,), "scale": (f,), "coef": (4, f), "intercept": (4,), "pair_table": (4, 4)}
+        if any(arrays[k].shape != s for k, s in shapes.items()):
+            raise ModelError(f"{path.name} has arrays of the wrong shape")
+        model = cls(**arrays, metadata=header.get("metadata", {}))
+        if model._digest() != header.get("sha256"):
+            raise ModelError(f"{path.name} does not match its recorded SHA-256: the file was changed")
+        return model
+
+    @classmethod
+    def default(cls) -> "EdgeUnaryModel":
+        """The model shipped inside the package (``foldsense train --what graph`` reproduces it)."""
+        return _default_unary()
+
+
+EDGE_MODEL_FILE = "edge_unary.npz"
+
+
+@functools.lru_cache(maxsize=1)
+def _default_unary() -> EdgeUnaryModel:
+    from importlib.resources import as_file, files
+
+    with as_file(files("foldsense") / "data" / EDGE_MODEL_FILE) as path:
+        if not Path(path).is_file():
+            raise ModelError("no trained edge model ships with this installation; run `foldsense train --what graph`")
+        return EdgeUnaryModel.load(path)
+
+
+# --- factor tables --------------------------------------------------------------------------------
+
+# labels of each class's canonical positions; "X" = one layer (upper or lower, the same for both)
+_CLASS_PATTERN = {
+    "arrow-1": ((A,), (U,), (L,)),
+    "arrow-2": ((A,), (L,), (U,)),
+    "T-1": ((L,), (U,), (U,)),
+    "T-2": ((L,), (U,), (U,)),
+}
+
+
+@functools.lru_cache(maxsize=1)
+def _class_tables() -> np.ndarray:
+    """(N_LABELS, 4, 4, 4): P(x at triad positions 0, 1, 2 | forest target read from position 0)."""
+    out = np.zeros((N_LABELS, 4, 4, 4))
+    cls, rot = decode_label(np.arange(N_LABELS))
+    for t in range(N_LABELS):
+        name = JUNCTION_CLASSES[cls[t]]
+        table = np.zeros((4, 4, 4))
+        if name == "none":
+            table[:] = 1.0
+        elif name in _CLASS_PATTERN:
+            canon = _CLASS_PATTERN[name]
+            for combo in itertools.product(*canon):
+                table[combo] = 1.0
+        else:  # L / I + noise: canonical 0 noise, 1 and 2 one layer (axis may stand in for either)
+            for a, b in ((U, U), (L, L), (A, U), (U, A), (A, L), (L, A), (A, A)):
+                table[N, a, b] = 1.0
+        # canonical position p sits at triad position (p - r) mod 3: move the axes there
+        r = int(rot[t])
+        perm = [(p - r) % 3 for p in range(3)]  # canonical p → triad position
+        moved = np.moveaxis(table, [0, 1, 2], perm)
+        out[t] = moved / moved.sum()
+    return out
+
+
+def triad_label_table(proba: np.ndarray) -> np.ndarray:
+    """(4, 4, 4) label compatibility of a triad's edges (in its clockwise order) from the forest's
+    distribution over targets (read from its first edge): Σ_k P(k) · P(x | k)."""
+    return np.tensordot(np.asarray(proba, float), _class_tables(), axes=(0, 0))
+
+
+@functools.lru_cache(maxsize=64)
+def _closure_table(k: int, violation: float) -> np.ndarray:
+    """(4,)*(k+1): edge first, then its k links at one end; 1 where the flap's outline is closed there."""
+    shape = (4,) * (k + 1)
+    table = np.ones(shape)
+    for idx in itertools.product(range(4), repeat=k + 1):
+        if idx[0] in (A, U):
+            flap = sum(1 for v in idx[1:] if v in (A, U))
+            if flap != 1:
+                table[idx] = violation
+    return table
+
+
+# --- building and solving ------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class _Factor:
+    keys: tuple
+    table: np.ndarray  # shape (4,)*len(keys), max 1
+    family: str
+
+
+def build_hypothesis_graph(
+    n_edges: int, unary: np.ndarray, pairs: np.ndarray, triads: np.ndarray, triad_proba: np.ndarray,
+    pair_table: np.ndarray, axis_edges: set, spec: GraphSpec, fixed_noise: np.ndarray | None = None,
+) -> list:
+    """The factors of one axis hypothesis, as plain (keys, table) records (validated here, not in gtsam).
+
+    Parameters
+    ----------
+    n_edges : int
+    unary : (N, 4) float
+        P(label | edge) from the edge classifier.
+    pairs : (P, 2) int
+        Junction pairs (end of i near the start of j).
+    triads : (T, 3) int, triad_proba : (T, N_LABELS)
+        Triads and the dictionary's distribution over targets for each.
+    pair_table : (4, 4)
+        The learned continuity table.
+    axis_edges : set of int
+        The hypothesis: these edges are axis, no other edge is.
+    spec : GraphSpec
+    fixed_noise : (N,) bool, optional
+        Edges fixed to noise (pruned); never those of the axis.
+    """
+    fixed_noise = np.zeros(n_edges, bool) if fixed_noise is None else fixed_noise
+    floor = spec.floor
+    factors: list[_Factor] = []
+    for e in range(n_edges):
+        row = np.full(4, floor)
+        if e in axis_edges:
+            row = np.array([1.0, 0.0, 0.0, 0.0])
+        elif fixed_noise[e]:
+            row = np.array([0.0, 0.0, 0.0, 1.0])
+        else:
+            p = np.maximum(unary[e], floor) if spec.has("unary") else np.ones(4)
+            p = p ** spec.unary_temperature
+            p[A] = 0.0
+            if not axis_edges:
+                p[U] = 0.0  # no fold, no flap
+            row = p
+        factors.append(_Factor((e,), row / row.max(), "unary"))
+    live = ~fixed_noise
+    tri_pairs: dict[tuple[int, int], np.ndarray] = {}
+    if spec.has("triads") or spec.has("continuity"):
+        for t, (a, b, c) in enumerate(np.asarray(triads).tolist()):
+            if not (live[a] and live[b] and live[c]):
+                continue
+            table = np.maximum(triad_label_table(triad_proba[t]), floor * triad_label_table(triad_proba[t]).max())
+            if spec.has("triads"):
+                tt = table ** spec.triad_temperature
+                factors.append(_Factor((a, b, c), tt / tt.max(), "triads"))
+            else:  # without triad factors the forest's reading still informs the pairs it holds
+                for (i, j), axes_kept in (((a, b), (0, 1)), ((a, c), (0, 2)), ((b, c), (1, 2))):
+                    m = table.sum(axis=tuple({0, 1, 2} - set(axes_kept)))
+                    tri_pairs[(i, j)] = m / m.max()
+    if spec.has("continuity"):
+        base = np.maximum(pair_table, floor * pair_table.max()) ** spec.continuity_temperature
+        for i, j in np.asarray(pairs).tolist():
+            if not (live[i] and live[j]):
+                continue
+            table = base.copy()
+            extra = tri_pairs.get((i, j))
+            if extra is None and (j, i) in tri_pairs:
+                extra = tri_pairs[(j, i)].T
+            if extra is not None:
+                table = table * extra
+            factors.append(_Factor((i, j), table / table.max(), "continuity"))
+    if spec.has("closure"):
+        succ: dict[int, list[int]] = {}
+        pred: dict[int, list[int]] = {}
+        for i, j in np.asarray(pairs).tolist():
+            if live[i] and live[j]:
+                succ.setdefault(i, []).append(j)
+                pred.setdefault(j, []).append(i)
+        for e in range(n_edges):
+            if not live[e]:
+                continue
+            for links in (succ.get(e, []), pred.get(e, [])):
+                links = [j for j in links if j != e][:3]
+                table = _closure_table(len(links), spec.closure_violation)
+                factors.append(_Factor((e, *links), table, "closure"))
+    return factors
+
+
+def _validate(factors: list, n_edges: int) -> None:
+    """gtsam segfaults on bad keys or tables: check them in Python first."""
+    for f in factors:
+        if any((not 0 <= k < n_edges) for k in f.keys) or len(set(f.keys)) != len(f.keys):
+            raise ValueError(f"bad factor keys {f.keys}")
+        if f.table.shape != (4,) * len(f.keys) or not np.isfinite(f.table).all() or (f.table < 0).any():
+            raise ValueError(f"bad factor table for keys {f.keys}")
+
+
+def _treewidth(factors: list, n_edges: int) -> tuple[int, list]:
+    """Treewidth bound and elimination order of the factors' interaction graph (min-fill)."""
+    import networkx as nx
+    from networkx.algorithms.approximation import treewidth_min_fill_in
+
+    g = nx.Graph()
+    g.add_nodes_from(range(n_edges))
+    for f in factors:
+        for a, b in itertools.combinations(f.keys, 2):
+            g.add_edge(a, b)
+    order: list[int] = []
+    width = 0
+    for comp in nx.connected_components(g):
+        sub = g.subgraph(comp)
+        if len(comp) == 1:
+            order.extend(comp)
+            continue
+        w, decomposition = treewidth_min_fill_in(sub)
+        width = max(width, w)
+        order.extend(_min_fill_order(sub))
+    return width, order
+
+
+def _min_fill_order(g) -> list:
+    """Greedy min-fill elimination order of a small graph."""
+    adj = {v: set(g.neighbors(v)) for v in g.nodes}
+    order = []
+    while adj:
+        best, best_fill = None, None
+        for v, nb in adj.items():
+            fill = sum(1 for a, b in itertools.combinations(nb, 2) if b not in adj[a])
+            if best_fill is None or fill < best_fill or (fill == best_fill and len(nb) < len(adj[best])):
+                best, best_fill = v, fill
+        nb = adj.pop(best)
+        for a, b in itertools.combinations(nb, 2):
+            adj[a].add(b)
+            adj[b].add(a)
+        for a in nb:
+            adj[a].discard(best)
+        order.append(best)
+    return order
+
+
+def _solve(factors: list, n_edges: int, order: list, marginals: bool) -> tuple[np.ndarray, float, np.ndarray | None, float]:
+    """MAP labelling, its log score, per-edge marginals and log Z, by exact elimination in gtsam."""
+    import gtsam
+
+    graph = gtsam.DiscreteFactorGraph()
+    keys = [(e, 4) for e in range(n_edges)]
+    for f in factors:
+        graph.add([keys[k] for k in f.keys], np.ascontiguousarray(f.table, float).ravel().tolist())
+    ordering = gtsam.Ordering()
+    for k in order:
+        ordering.push_back(k)
+    mpe = graph.maxProduct(ordering).argmax()
+    labels = np.array([mpe[e] for e in range(n_edges)], np.int64)
+    score = float(sum(np.log(max(float(f.table[tuple(labels[list(f.keys)])]), 1e-300)) for f in factors))
+    if not np.isfinite(score) or score < -600:
+        raise RuntimeError("the hypothesis is infeasible")
+    if not marginals:
+        return labels, score, None, float("nan")
+    bayes_tree = graph.eliminateMultifrontal(ordering)
+    probs = np.zeros((n_edges, 4))
+    for e in range(n_edges):
+        f = bayes_tree.marginalFactor(e)
+        v = gtsam.DiscreteValues()
+        for s in range(4):
+            v[e] = s
+            probs[e, s] = f(v)
+    probs /= np.maximum(probs.sum(axis=1, keepdims=True), 1e-300)
+    # log Z from the MAP: log g(x*) - log P(x*)
+    bn = graph.sumProduct(ordering)
+    v = gtsam.DiscreteValues()
+    for e in range(n_edges):
+        v[e] = int(labels[e])
+    log_z = score - float(bn.logProbability(v))
+    return labels, score, probs, log_z
+
+
+@dataclass(frozen=True, slots=True)
+class GraphResult:
+    """What the factor graph decided for a frame.
+
+    Attributes
+    ----------
+    labels : (N,) int64
+        MAP label of every edge (:data:`LABELS` indices).
+    marginals : (N, 4) float64
+        Per-edge label probabilities (rows sum to 1), mixed over the hypotheses.
+    axes : tuple of tuple of int
+        The MAP hypothesis: the candidate runs labelled axis.
+    chosen : tuple of int
+        Their candidate indices.
+    hypothesis_probability : (H,) float64
+        Posterior of each hypothesis tried.
+    hypotheses : tuple of tuple of int
+        Candidate indices of each hypothesis.
+    hypothesis_labels : (H, N) int64
+        The MAP labelling under each hypothesis.
+    treewidth : int
+    path : str
+        "exact", or "exact, triads dropped" / "exact, triads and closure dropped" (the fallback).
+    n_factors : int
+    ms : float
+        Inference time (milliseconds), building included.
+    """
+
+    labels: np.ndarray
+    marginals: np.ndarray
+    axes: tuple
+    chosen: tuple
+    hypothesis_probability: np.ndarray
+    hypotheses: tuple
+    hypothesis_labels: np.ndarray
+    treewidth: int
+    path: str
+    n_factors: int
+    ms: float
+
+
+def _hypotheses(axes: Axes, n_folds: int | None, spec: GraphSpec) -> tuple[list, np.ndarray]:
+    """Candidate sets to condition on, and the log prior of each."""
+    cand = axes.candidates
+    p = np.clip(axes.probability, 1e-4, 1 - 1e-4)
+    top = [int(i) for i in np.argsort(-p, kind="stable")[: spec.hypotheses]]
+    sizes = [n_folds] if (n_folds is not None and spec.has("axis_count")) else [0, 1, 2]
+    sets, logp = [], []
+    for k in sizes:
+        for combo in itertools.combinations(top, min(k, len(top))):
+            runs = [set(cand.edges[i]) for i in combo]
+            if any(a & b for a, b in itertools.combinations(runs, 2)):
+                continue
+            lp = sum(np.log(p[i]) if i in combo else np.log(1 - p[i]) for i in top)
+            if spec.has("axis_count") and n_folds is None:
+                lp += np.log(max(spec.count_prior[min(k, 2)], 1e-12))
+            sets.append(tuple(combo))
+            logp.append(lp)
+    if not sets:
+        sets, logp = [()], [0.0]
+    return sets, np.asarray(logp, float)
+
+
+def junction_links(edges: Edges, junctions: Junctions, bridge_frac: float) -> np.ndarray:
+    """The junction pairs, plus links across gaps: an edge end that no pair uses is linked to the
+    nearest (at most two) ends of the right kind within ``bridge_frac·max_dx``. (P, 2), i → j."""
+    n = len(edges)
+    pairs = np.asarray(junctions.pairs, np.int64).reshape(-1, 2)
+    if n < 2:
+        return pairs
+    seg = edges.segments
+    gap = np.hypot(*(seg[:, None, 1, :] - seg[None, :, 0, :]).transpose(2, 0, 1))  # end of i → start of j
+    np.fill_diagonal(gap, np.inf)
+    reach = bridge_frac * edges.max_dx
+    has_out = np.zeros(n, bool)
+    has_in = np.zeros(n, bool)
+    has_out[pairs[:, 0]] = True
+    has_in[pairs[:, 1]] = True
+    extra = []
+    for i in np.flatnonzero(~has_out):
+        for j in np.argsort(gap[i])[:2]:
+            if gap[i, j] < reach:
+                extra.append((int(i), int(j)))
+    for j in np.flatnonzero(~has_in):
+        for i in np.argsort(gap[:, j])[:2]:
+            if gap[i, j] < reach:
+                extra.append((int(i), int(j)))
+    if not extra:
+        return pairs
+    return np.unique(np.concatenate([pairs, np.asarray(extra, np.int64)]), axis=0)
+
+
+def infer_labels(
+    edges: Edges, junctions: Junctions, beliefs: JunctionBeliefs, axes: Axes, affinity: dict,
+    n_folds: int | None = None, spec: "GraphSpec | str" = "full", model: EdgeUnaryModel | None = None,
+) -> GraphResult:
+    """Label every edge jointly: MAP by max-product, marginals by sum-product, over axis hypotheses.
+
+    Parameters
+    ----------
+    edges, junctions, beliefs, axes
+        Outputs of the earlier stages.
+    affinity : dict
+        :func:`foldsense.search.layer_affinity` of the frame (the edge classifier reads it).
+    n_folds : int or None
+        Known number of folds, or None.
+    spec : GraphSpec or str
+        A model spec or its name in ``graphs/``.
+    model : EdgeUnaryModel, optional
+        Defaults to the shipped one.
+    """
+    t0 = time.perf_counter()
+    spec = load_spec(spec)
+    model = model or EdgeUnaryModel.default()
+    n = len(edges)
+    cand = axes.candidates
+    unary = model.probability(edge_features(edges, junctions, affinity, axes)) if n else np.zeros((0, 4))
+    on_candidate = np.zeros(n, bool)
+    for run in cand.edges:
+        on_candidate[list(run)] = True
+    fixed_noise = (unary[:, N] >= spec.prune_noise) & ~on_candidate if n else np.zeros(0, bool)
+    sets, log_prior = _hypotheses(axes, n_folds, spec)
+    links = junction_links(edges, junctions, spec.bridge_frac)
+    results, log_post = [], []
+    width_max, path, n_factors = 0, "exact", 0
+    for combo in sets:
+        axis_edges = set().union(*(set(cand.edges[i]) for i in combo)) if combo else set()
+        local = spec
+        for fallback in ("exact", "exact, triads dropped", "exact, triads and closure dropped"):
+            factors = build_hypothesis_graph(n, unary, links, junctions.triads, beliefs.proba,
+                                             model.pair_table, axis_edges, local, fixed_noise & ~np.isin(np.arange(n), list(axis_edges)))
+            _validate(factors, n)
+            width, order = _treewidth(factors, n)
+            if width <= spec.max_treewidth:
+                break
+            drop = "triads" if local.has("triads") else "closure"
+            local = GraphSpec(**{**{k: getattr(local, k) for k in GraphSpec.__dataclass_fields__},
+                                 "families": tuple(f for f in local.families if f != drop)})
+            path = "exact, triads dropped" if drop == "triads" else "exact, triads and closure dropped"
+        width_max = max(width_max, width)
+        n_factors = max(n_factors, len(factors))
+        try:
+            labels, score, probs, log_z = _solve(factors, n, order, marginals=True)
+        except RuntimeError:
+            continue
+        results.append((combo, labels, probs))
+        log_post.append(log_z)
+    if not results:  # every hypothesis infeasible: nothing is folded
+        labels = np.where(edges.outline, L, N).astype(np.int64)
+        marg = np.zeros((n, 4))
+        marg[np.arange(n), labels] = 1.0
+        return GraphResult(labels, marg, (), (), np.zeros(0), (), np.zeros((0, n), np.int64), width_max, path, n_factors,
+                           1e3 * (time.perf_counter() - t0))
+    kept = [sets.index(r[0]) for r in results]
+    lp = np.asarray(log_post) + log_prior[kept]
+    w = np.exp(lp - lp.max())
+    w /= w.sum()
+    best = int(np.argmax(lp))
+    marg = np.tensordot(w, np.stack([r[2] for r in results]), axes=(0, 0))
+    marg /= np.maximum(marg.sum(axis=1, keepdims=True), 1e-300)
+    combo = results[best][0]
+    return GraphResult(
+        labels=results[best][1], marginals=marg, axes=tuple(tuple(cand.edges[i]) for i in combo), chosen=tuple(combo),
+        hypothesis_probability=w, hypotheses=tuple(r[0] for r in results),
+        hypothesis_labels=np.stack([r[1] for r in results]), treewidth=width_max, path=path,
+        n_factors=n_factors, ms=1e3 * (time.perf_counter() - t0),
+    )

@@ -1,0 +1,135 @@
+"""The factor graph: tables from junction probabilities, exact inference against brute force, specs."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+
+from foldsense import SpecError
+from foldsense.dictionary import JUNCTION_CLASSES, N_LABELS, ordering_label
+from foldsense.graph import (
+    FACTOR_FAMILIES,
+    GraphSpec,
+    _closure_table,
+    _solve,
+    _treewidth,
+    _validate,
+    build_hypothesis_graph,
+    load_spec,
+    triad_label_table,
+)
+from foldsense.types import Label
+
+A, U, L, N = (int(Label.AXIS), int(Label.UPPER), int(Label.LOWER), int(Label.NOISE))
+
+
+def _target(name: str, rotation: int = 0) -> np.ndarray:
+    p = np.zeros(N_LABELS)
+    p[int(ordering_label(JUNCTION_CLASSES.index(name), rotation)) if name != "none" else 0] = 1.0
+    return p
+
+
+def test_triad_tables_from_known_junction_probabilities():
+    arrow = triad_label_table(_target("arrow-1"))  # canonical (axis, upper, lower) from the first edge
+    assert arrow.shape == (4, 4, 4) and arrow.sum() == pytest.approx(1.0)
+    assert arrow[A, U, L] == pytest.approx(1.0)
+    # the same class read with rotation 1: the triad's first edge is canonical position 1 (upper),
+    # so canonical 0 (axis) sits at triad position 2
+    rotated = triad_label_table(_target("arrow-1", 1))
+    assert rotated[U, L, A] == pytest.approx(1.0)
+    t = triad_label_table(_target("T-1"))
+    assert t[L, U, U] == pytest.approx(1.0)
+    noise = triad_label_table(_target("L+noise"))
+    assert noise[N, U, U] > 0 and noise[N, L, L] > 0 and noise[N, U, L] == 0 and noise[U, U, U] == 0
+    none = triad_label_table(_target("none"))
+    np.testing.assert_allclose(none, 1 / 64)
+    mixed = triad_label_table(0.25 * _target("arrow-1") + 0.75 * _target("none"))
+    assert mixed[A, U, L] == pytest.approx(0.25 + 0.75 / 64)
+
+
+def test_closure_table_rejects_an_open_flap_chain():
+    table = _closure_table(2, 0.05)
+    assert table[U, U, L] == 1.0  # one flap continuation
+    assert table[U, L, L] == 0.05  # none: the chain is open here
+    assert table[U, U, A] == 0.05  # two: it forks
+    assert table[L, L, L] == 1.0 and table[N, U, U] == 1.0  # only flap edges are constrained
+    assert _closure_table(0, 0.05)[U] == 0.05 and _closure_table(0, 0.05)[L] == 1.0
+
+
+def _brute_force(factors, n):
+    best, best_score, probs, z = None, -np.inf, np.zeros((n, 4)), 0.0
+    for x in itertools.product(range(4), repeat=n):
+        w = np.prod([f.table[tuple(x[k] for k in f.keys)] for f in factors])
+        z += w
+        for e in range(n):
+            probs[e, x[e]] += w
+        if w > best_score:
+            best, best_score = x, w
+    return np.array(best), np.log(best_score), probs / z, np.log(z)
+
+
+@pytest.fixture()
+def small_graph():
+    rng = np.random.default_rng(3)
+    n = 5
+    unary = rng.dirichlet(np.ones(4), size=n)
+    pairs = np.array([[0, 1], [1, 2], [2, 3], [3, 4], [4, 0], [1, 3]])
+    triads = np.array([[1, 2, 3]])
+    proba = rng.dirichlet(np.ones(N_LABELS), size=1)
+    pair_table = rng.uniform(0.2, 3.0, size=(4, 4))
+    spec = GraphSpec()
+    return n, build_hypothesis_graph(n, unary, pairs, triads, proba, pair_table, {0}, spec)
+
+
+def test_map_and_marginals_equal_brute_force(small_graph):
+    n, factors = small_graph
+    _validate(factors, n)
+    assert {f.family for f in factors} == {"unary", "continuity", "triads", "closure"}
+    width, order = _treewidth(factors, n)
+    labels, score, probs, log_z = _solve(factors, n, order, marginals=True)
+    b_labels, b_score, b_probs, b_log_z = _brute_force(factors, n)
+    assert labels.tolist() == b_labels.tolist() and labels[0] == A  # the hypothesis clamps edge 0
+    assert score == pytest.approx(b_score, abs=1e-9)
+    np.testing.assert_allclose(probs, b_probs, atol=1e-9)
+    np.testing.assert_allclose(probs.sum(axis=1), 1.0)
+    assert log_z == pytest.approx(b_log_z, abs=1e-6)
+
+
+def test_bad_factors_are_caught_before_gtsam(small_graph):
+    n, factors = small_graph
+    with pytest.raises(ValueError):
+        _validate(factors, n - 1)  # a key beyond the variables
+
+
+def test_every_model_spec_loads_builds_and_infers():
+    rng = np.random.default_rng(0)
+    n = 4
+    unary = rng.dirichlet(np.ones(4), size=n)
+    names = ("full", "unary_only", "no_triads", "no_closure", "no_axis_count", "no_continuity")
+    for name in names:
+        spec = load_spec(name)
+        assert spec.name == name and set(spec.families) <= set(FACTOR_FAMILIES)
+        factors = build_hypothesis_graph(n, unary, np.array([[0, 1], [1, 2], [2, 3], [3, 0]]), np.array([[0, 1, 2]]),
+                                         rng.dirichlet(np.ones(N_LABELS), size=1), np.ones((4, 4)), {0}, spec)
+        _validate(factors, n)
+        _, order = _treewidth(factors, n)
+        labels, *_ = _solve(factors, n, order, marginals=True)
+        assert labels[0] == A and (labels[1:] != A).all()
+    assert "triads" not in load_spec("no_triads").families
+
+
+def test_bad_specs_raise_spec_errors(tmp_path):
+    with pytest.raises(SpecError, match="no factor-graph model"):
+        load_spec("no_such_model")
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[model]\nfamilies = ["unary", "magic"]\n')
+    with pytest.raises(SpecError, match="unknown factor families"):
+        load_spec(bad)
+    bad.write_text('[model]\nfamilies = ["unary"]\n[parameters]\nspeed = 3\n')
+    with pytest.raises(SpecError, match="unknown parameters"):
+        load_spec(bad)
+    bad.write_text("[model\n")
+    with pytest.raises(SpecError, match="not a readable TOML"):
+        load_spec(bad)
