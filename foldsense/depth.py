@@ -19,7 +19,7 @@ multiples of the measured noise.
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import cv2
@@ -410,9 +410,10 @@ def _quadratic_surface(height: np.ndarray, table: np.ndarray, stride: int = 4) -
         # normal equations: the basis is scaled to [-0.5, 0.5], so they are well conditioned, and
         # a 6×6 solve is ~10× faster than lstsq on the tall matrix
         coef = np.linalg.solve(b.T @ b, b.T @ values[keep])
-    gx = (np.arange(w) / w - 0.5)[None, :]
-    gy = (np.arange(h) / h - 0.5)[:, None]
-    return (coef[0] + coef[1] * gx + coef[3] * gx * gx) + gy * (coef[2] + coef[4] * gx + coef[5] * gy)
+    gx = (np.arange(w, dtype=np.float32) / w - 0.5)[None, :]
+    gy = (np.arange(h, dtype=np.float32) / h - 0.5)[:, None]
+    c = coef.astype(np.float32)
+    return (c[0] + c[1] * gx + c[3] * gx * gx) + gy * (c[2] + c[4] * gx + c[5] * gy)
 
 
 def _lower_sigma(values: np.ndarray, valid: np.ndarray) -> float:
@@ -463,6 +464,26 @@ def _segment(height: np.ndarray, valid: np.ndarray, params: DepthParams) -> np.n
     mask = cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8)).astype(bool)
     mask = _largest_seeded(mask, mask)
     return np.zeros_like(valid) if mask is None else mask
+
+
+def _segment_coarse(height: np.ndarray, valid: np.ndarray, params: DepthParams) -> np.ndarray:
+    """:func:`_segment` at half resolution, the mask brought back to full size.
+
+    For the intermediate masks that only mark where the table is (for the band and warp fits,
+    which dilate them by several pixels anyway): four times fewer pixels to smooth and label.
+    """
+    h, w = height.shape
+    h2, w2 = h // 2, w // 2
+    filled = np.where(valid, height, 0.0).astype(np.float32)[: 2 * h2, : 2 * w2]
+    count = cv2.resize(valid[: 2 * h2, : 2 * w2].astype(np.float32), (w2, h2), interpolation=cv2.INTER_AREA)
+    total = cv2.resize(filled, (w2, h2), interpolation=cv2.INTER_AREA)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        small = np.where(count > 0, total / count, np.nan)
+    half = replace(params, smoothing_sigma_px=params.smoothing_sigma_px / 2, rim_sigma_px=params.rim_sigma_px / 2)
+    mask = _segment(small, count > 0, half)
+    full = np.zeros((h, w), bool)
+    full[: 2 * h2, : 2 * w2] = np.repeat(np.repeat(mask, 2, axis=0), 2, axis=1)
+    return full & valid
 
 
 def _largest_seeded(region: np.ndarray, seeds: np.ndarray) -> np.ndarray | None:
@@ -546,7 +567,7 @@ def prepare_depth(
     plane = fit_table_plane(metres, params=params, rng=rng)
     height = plane.height(metres, intrinsics)
 
-    mask = _segment(height, valid, params)
+    mask = _segment_coarse(height, valid, params)
     if params.remove_bands:
         # band edges cross the whole image, so they show on the table above and below the
         # garment; the garment's own edges are kept out of the estimate
@@ -568,10 +589,10 @@ def prepare_depth(
     if params.remove_warp:
         # the first pass reuses the mask found before the bands were removed: what is left of
         # the sawtooth between its edges is a smooth slope that would hide thin cloth
-        for _ in range(2):  # the second pass sees the thin cloth the first mask missed
+        for final in (False, True):  # the second pass sees the thin cloth the first mask missed
             table = valid & ~cv2.dilate(mask.astype(np.uint8), np.ones((9, 9), np.uint8)).astype(bool)
             height = height - _quadratic_surface(height, table)
-            mask = _segment(height, valid, params)
+            mask = _segment(height, valid, params) if final else _segment_coarse(height, valid, params)
     elif params.remove_bands:
         mask = _segment(height, valid, params)
 
