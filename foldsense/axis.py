@@ -21,8 +21,6 @@ edge with a better one are dropped.
 from __future__ import annotations
 
 import functools
-import hashlib
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -32,6 +30,7 @@ from .dictionary import JUNCTION_CLASSES, JunctionBeliefs, decode_label
 from .edges import Edges
 from .errors import ModelError
 from .junctions import Junctions
+from .modelfile import array_digest, read_model, write_model
 
 __all__ = [
     "CORNER_TYPES",
@@ -362,47 +361,34 @@ class AxisModel:
         return 1.0 / (1.0 + np.exp(np.clip(self.prob_a * f + self.prob_b, -500, 500)))
 
     def _digest(self) -> str:
-        h = hashlib.sha256()
-        for name in _SVM_ARRAYS:
-            h.update(np.ascontiguousarray(getattr(self, name), dtype=np.float64).tobytes())
-        h.update(json.dumps([getattr(self, k) for k in _SVM_SCALARS]).encode())
-        return h.hexdigest()
+        return array_digest({k: np.asarray(getattr(self, k), np.float64) for k in _SVM_ARRAYS},
+                            {k: getattr(self, k) for k in _SVM_SCALARS})
 
     def save(self, path: str | Path) -> Path:
         """Write the model as a compressed ``.npz`` of plain arrays (no pickles), atomically."""
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
         header = {
             "format": "foldsense.AxisModel", "format_version": AXIS_MODEL_VERSION,
             "feature_names": list(AXIS_FEATURE_NAMES), "sha256": self._digest(), "metadata": self.metadata,
             **{k: getattr(self, k) for k in _SVM_SCALARS},
         }
-        tmp = path.with_name(path.name + ".part")
-        with open(tmp, "wb") as fh:
-            np.savez_compressed(fh, header=np.array(json.dumps(header)), **{k: getattr(self, k) for k in _SVM_ARRAYS})
-        tmp.replace(path)
-        return path
+        return write_model(path, header, {k: getattr(self, k) for k in _SVM_ARRAYS})
 
     @classmethod
     def load(cls, path: str | Path) -> "AxisModel":
         """Read a model written by :meth:`save`; anything else, or a changed file, is a :class:`ModelError`."""
         path = Path(path)
-        try:
-            with np.load(path, allow_pickle=False) as z:
-                header = json.loads(str(z["header"]))
-                arrays = {k: np.asarray(z[k], float) for k in _SVM_ARRAYS}
-        except FileNotFoundError as exc:
-            raise ModelError(f"no model file at {path}") from exc
-        except (KeyError, ValueError, TypeError, OSError, json.JSONDecodeError) as exc:
-            raise ModelError(f"{path.name} is not a foldsense axis model ({exc})") from exc
-        if header.get("format") != "foldsense.AxisModel" or header.get("feature_names") != list(AXIS_FEATURE_NAMES):
-            raise ModelError(f"{path.name} is not a foldsense axis model")
-        if header.get("format_version") != AXIS_MODEL_VERSION:
-            raise ModelError(f"{path.name} has model format {header.get('format_version')}, this foldsense reads {AXIS_MODEL_VERSION}")
+        header, arrays = read_model(path, "foldsense.AxisModel", AXIS_MODEL_VERSION, _SVM_ARRAYS, "axis model")
+        arrays = {k: np.asarray(v, float) for k, v in arrays.items()}
+        if header.get("feature_names") != list(AXIS_FEATURE_NAMES):
+            raise ModelError(f"{path.name} was trained on other features than this foldsense uses")
         n = len(AXIS_FEATURE_NAMES)
-        if arrays["support_vectors"].ndim != 2 or arrays["support_vectors"].shape[1] != n or len(arrays["dual_coef"]) != len(arrays["support_vectors"]):
+        sv = arrays["support_vectors"]
+        if sv.ndim != 2 or sv.shape[1] != n or len(arrays["dual_coef"]) != len(sv) or arrays["mean"].shape != (n,):
             raise ModelError(f"{path.name} has arrays of the wrong shape")
-        model = cls(**arrays, **{k: header[k] for k in _SVM_SCALARS}, metadata=header.get("metadata", {}))
+        try:
+            model = cls(**arrays, **{k: header[k] for k in _SVM_SCALARS}, metadata=header.get("metadata", {}))
+        except KeyError as exc:
+            raise ModelError(f"{path.name} lacks the SVM's {exc}") from exc
         if model._digest() != header.get("sha256"):
             raise ModelError(f"{path.name} does not match its recorded SHA-256: the file was changed")
         return model

@@ -90,10 +90,12 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate.add_argument("--unknown-folds", action="store_true", help="pipeline: do not tell analyze the fold count")
 
     train = sub.add_parser("train", help="train the junction dictionary's two forests and the axis SVM from training seeds")
-    train.add_argument("--what", choices=("all", "dictionary", "axis"), default="all", help="which models (default all)")
+    train.add_argument("--what", choices=("all", "dictionary", "axis", "graph"), default="all",
+                       help="which models (default all, in that order: each reads the ones before)")
     train.add_argument("--scenes", type=int, default=300, help="training scenes per model (default 300)")
     train.add_argument("--first-seed", type=int, default=None,
-                       help="seed of the first training scene (default 0 for the dictionary, 100000 for the axis SVM)")
+                       help="seed of the first training scene (default 0 for the dictionary, 100000 for the axis SVM, "
+                            "300000 for the factor graph's edge classifier)")
     train.add_argument("--seed", type=int, default=0, help="the forests' random state (default 0)")
     train.add_argument("--trees", type=int, default=160, help="trees per forest (default 160, as the paper)")
     train.add_argument("--max-depth", type=int, default=20, help="tree depth (default 20, as the paper)")
@@ -183,6 +185,14 @@ def main(argv: list[str] | None = None) -> int:
                 model = train_axis_model(axis_config, out, progress=args.progress, dictionary=dictionary)
                 print(f"axis SVM: C = {model.metadata['best_C']}, cross-validated F1 {model.metadata['cv_f1']:.3f}, "
                       f"{model.metadata['candidates']} candidates ({model.metadata['true_axes']} axes) -> {out}")
+            if args.what in ("all", "graph"):
+                from .training import GraphTrainingConfig, train_edge_model
+
+                graph_config = GraphTrainingConfig(scenes=args.scenes,
+                                                   first_seed=300_000 if args.first_seed is None else args.first_seed)
+                edge_model = train_edge_model(graph_config, out, progress=args.progress)
+                print(f"edge classifier: {edge_model.metadata['edges']} edges, training accuracy "
+                      f"{edge_model.metadata['train_accuracy']:.3f} -> {out}")
         elif args.command == "sensor-stats":
             from .depth import load_depth, prepare_depth
             from .synth import sensor_statistics

@@ -35,8 +35,6 @@ forest: they are told apart by their angle.
 from __future__ import annotations
 
 import functools
-import hashlib
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -44,6 +42,7 @@ import numpy as np
 
 from .errors import ModelError
 from .junctions import FEATURE_NAMES, PAPER_FEATURE_NAMES
+from .modelfile import array_digest, read_model, write_model
 
 __all__ = [
     "JUNCTION_CLASSES",
@@ -229,19 +228,10 @@ class PackedForest:
     # --- files ---
 
     def _digest(self) -> str:
-        h = hashlib.sha256()
-        for name in _ARRAYS:
-            arr = np.ascontiguousarray(getattr(self, name))
-            h.update(name.encode())
-            h.update(str(arr.dtype).encode())
-            h.update(str(arr.shape).encode())
-            h.update(arr.tobytes())
-        return h.hexdigest()
+        return array_digest({name: getattr(self, name) for name in _ARRAYS})
 
     def save(self, path: str | Path) -> Path:
         """Write the forest to a compressed ``.npz`` of plain arrays (no pickles), atomically."""
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
         header = {
             "format": "foldsense.PackedForest",
             "format_version": MODEL_FORMAT_VERSION,
@@ -250,28 +240,13 @@ class PackedForest:
             "sha256": self._digest(),
             "metadata": self.metadata,
         }
-        tmp = path.with_name(path.name + ".part")
-        with open(tmp, "wb") as fh:
-            np.savez_compressed(fh, header=np.array(json.dumps(header)), **{k: getattr(self, k) for k in _ARRAYS})
-        tmp.replace(path)
-        return path
+        return write_model(path, header, {k: getattr(self, k) for k in _ARRAYS})
 
     @classmethod
     def load(cls, path: str | Path) -> "PackedForest":
         """Read a forest written by :meth:`save`; anything else, or a changed file, is a :class:`ModelError`."""
         path = Path(path)
-        try:
-            with np.load(path, allow_pickle=False) as z:
-                header = json.loads(str(z["header"]))
-                arrays = {k: z[k] for k in _ARRAYS}
-        except FileNotFoundError as exc:
-            raise ModelError(f"no model file at {path}") from exc
-        except (KeyError, ValueError, TypeError, OSError, json.JSONDecodeError) as exc:
-            raise ModelError(f"{path.name} is not a foldsense forest file ({exc})") from exc
-        if header.get("format") != "foldsense.PackedForest":
-            raise ModelError(f"{path.name} is not a foldsense forest file")
-        if header.get("format_version") != MODEL_FORMAT_VERSION:
-            raise ModelError(f"{path.name} has model format {header.get('format_version')}, this foldsense reads {MODEL_FORMAT_VERSION}")
+        header, arrays = read_model(path, "foldsense.PackedForest", MODEL_FORMAT_VERSION, _ARRAYS, "forest")
         names = tuple(header.get("feature_names") or ())
         if names not in (FEATURE_NAMES, PAPER_FEATURE_NAMES) or header.get("n_labels") != N_LABELS:
             raise ModelError(f"{path.name} was trained on other features or classes than this foldsense uses")

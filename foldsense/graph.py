@@ -39,9 +39,7 @@ closure) are dropped until it fits, and the result records which path the frame 
 from __future__ import annotations
 
 import functools
-import hashlib
 import itertools
-import json
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -53,6 +51,7 @@ from .dictionary import JUNCTION_CLASSES, N_LABELS, JunctionBeliefs, decode_labe
 from .edges import Edges
 from .errors import ModelError, SpecError
 from .junctions import Junctions
+from .modelfile import array_digest, read_model, write_model
 from .types import Label
 
 __all__ = [
@@ -256,37 +255,22 @@ class EdgeUnaryModel:
         return p / p.sum(axis=1, keepdims=True)
 
     def _digest(self) -> str:
-        h = hashlib.sha256()
-        for name in _UNARY_ARRAYS:
-            h.update(np.ascontiguousarray(getattr(self, name), dtype=np.float64).tobytes())
-        return h.hexdigest()
+        return array_digest({k: np.asarray(getattr(self, k), np.float64) for k in _UNARY_ARRAYS})
 
     def save(self, path: str | Path) -> Path:
         """Write as a compressed ``.npz`` of plain arrays (no pickles), atomically."""
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
         header = {"format": "foldsense.EdgeUnaryModel", "format_version": 1, "feature_names": list(EDGE_FEATURE_NAMES),
                   "sha256": self._digest(), "metadata": self.metadata}
-        tmp = path.with_name(path.name + ".part")
-        with open(tmp, "wb") as fh:
-            np.savez_compressed(fh, header=np.array(json.dumps(header)), **{k: getattr(self, k) for k in _UNARY_ARRAYS})
-        tmp.replace(path)
-        return path
+        return write_model(path, header, {k: getattr(self, k) for k in _UNARY_ARRAYS})
 
     @classmethod
     def load(cls, path: str | Path) -> "EdgeUnaryModel":
         """Read a model written by :meth:`save`; anything else, or a changed file, is a :class:`ModelError`."""
         path = Path(path)
-        try:
-            with np.load(path, allow_pickle=False) as z:
-                header = json.loads(str(z["header"]))
-                arrays = {k: np.asarray(z[k], float) for k in _UNARY_ARRAYS}
-        except FileNotFoundError as exc:
-            raise ModelError(f"no model file at {path}") from exc
-        except (KeyError, ValueError, TypeError, OSError, json.JSONDecodeError) as exc:
-            raise ModelError(f"{path.name} is not a foldsense edge model ({exc})") from exc
-        if header.get("format") != "foldsense.EdgeUnaryModel" or header.get("feature_names") != list(EDGE_FEATURE_NAMES):
-            raise ModelError(f"{path.name} is not a foldsense edge model for this version")
+        header, arrays = read_model(path, "foldsense.EdgeUnaryModel", 1, _UNARY_ARRAYS, "edge model")
+        arrays = {k: np.asarray(v, float) for k, v in arrays.items()}
+        if header.get("feature_names") != list(EDGE_FEATURE_NAMES):
+            raise ModelError(f"{path.name} was trained on other features than this foldsense uses")
         f = len(EDGE_FEATURE_NAMES)
         shapes = {"mean": (f,), "scale": (f,), "coef": (4, f), "intercept": (4,), "pair_table": (4, 4)}
         if any(arrays[k].shape != s for k, s in shapes.items()):

@@ -40,6 +40,32 @@ __all__ = [
 ]
 
 
+def _check_training_seeds(first_seed: int, scenes: int) -> None:
+    last = first_seed + scenes - 1
+    if first_seed not in TRAIN_SEEDS or last not in TRAIN_SEEDS:
+        raise ValueError(f"training seeds {first_seed}..{last} leave the training range {TRAIN_SEEDS}")
+
+
+def _analysed_scenes(seeds, progress: bool, dictionary=None):
+    """For each seed (folds cycle 0, 1, 2) the depth stage accepts: the scene and the low-level
+    stages' outputs (frame, edges, junctions, beliefs)."""
+    from .depth import prepare_depth
+    from .dictionary import classify_junctions
+    from .edges import detect_edges
+    from .errors import FoldsenseError
+    from .junctions import find_junctions
+
+    for seed in tqdm(list(seeds), desc="scenes", unit="scene", disable=not progress):
+        scene = make_scene(int(seed), n_folds=int(seed) % 3)
+        try:
+            frame = prepare_depth(scene.depth, intrinsics=scene.intrinsics)
+        except FoldsenseError:
+            continue
+        edges = detect_edges(frame)
+        junctions = find_junctions(edges)
+        yield scene, frame, edges, junctions, classify_junctions(junctions, dictionary)
+
+
 @dataclass(frozen=True, slots=True)
 class TrainingConfig:
     """How the shipped forests are made; everything needed to reproduce them.
@@ -71,9 +97,7 @@ class TrainingConfig:
     def __post_init__(self) -> None:
         if self.features not in ("extended", "paper"):
             raise ValueError(f"features must be 'extended' or 'paper', not {self.features!r}")
-        last = self.first_seed + self.scenes - 1
-        if self.first_seed not in TRAIN_SEEDS or last not in TRAIN_SEEDS:
-            raise ValueError(f"training seeds {self.first_seed}..{last} leave the training range {TRAIN_SEEDS}")
+        _check_training_seeds(self.first_seed, self.scenes)
 
 
 @dataclass(frozen=True, slots=True)
@@ -192,9 +216,7 @@ class AxisTrainingConfig:
     seed: int = 0
 
     def __post_init__(self) -> None:
-        last = self.first_seed + self.scenes - 1
-        if self.first_seed not in TRAIN_SEEDS or last not in TRAIN_SEEDS:
-            raise ValueError(f"training seeds {self.first_seed}..{last} leave the training range {TRAIN_SEEDS}")
+        _check_training_seeds(self.first_seed, self.scenes)
 
 
 def garment_extent_px(mask: np.ndarray) -> float:
@@ -213,24 +235,13 @@ def axis_truth(segments: np.ndarray, true_axes: np.ndarray, tolerance_px: float)
 def collect_axis_samples(seeds, *, match_frac: float = 0.07, progress: bool = True, dictionary=None) -> Samples:
     """Axis candidates of one scene per seed (folds cycle 0, 1, 2), their features and truth."""
     from .axis import AXIS_FEATURE_NAMES, axis_candidates
-    from .depth import prepare_depth
-    from .dictionary import classify_junctions
-    from .edges import detect_edges
-    from .errors import FoldsenseError
-    from .junctions import find_junctions
 
     xs, ys, ss = [], [], []
-    for seed in tqdm(list(seeds), desc="scenes", unit="scene", disable=not progress):
-        scene = make_scene(int(seed), n_folds=int(seed) % 3)
-        try:
-            frame = prepare_depth(scene.depth, intrinsics=scene.intrinsics)
-        except FoldsenseError:
-            continue
-        edges = detect_edges(frame)
-        junctions = find_junctions(edges)
-        cand = axis_candidates(edges, junctions, classify_junctions(junctions, dictionary))
+    for scene, _, edges, junctions, beliefs in _analysed_scenes(seeds, progress, dictionary):
+        cand = axis_candidates(edges, junctions, beliefs)
         if len(cand) == 0:
             continue
+        seed = int(scene.seed)
         truth = axis_truth(cand.segment, scene.axes, match_frac * garment_extent_px(scene.garment_mask))
         # a run sharing edges with a true axis without matching it (a piece of the axis, or the axis
         # run on into the next edge) is neither: it is left out rather than taught as a negative
@@ -316,35 +327,20 @@ class GraphTrainingConfig:
     c: float = 1.0
 
     def __post_init__(self) -> None:
-        last = self.first_seed + self.scenes - 1
-        if self.first_seed not in TRAIN_SEEDS or last not in TRAIN_SEEDS:
-            raise ValueError(f"training seeds {self.first_seed}..{last} leave the training range {TRAIN_SEEDS}")
+        _check_training_seeds(self.first_seed, self.scenes)
 
 
 def collect_edge_samples(seeds, *, progress: bool = True):
     """Edge features, true labels and the true label pairs of junction links, one scene per seed."""
     from .axis import axis_candidates, select_axes
-    from .depth import prepare_depth
-    from .dictionary import classify_junctions
-    from .edges import detect_edges
-    from .errors import FoldsenseError
     from .graph import edge_features
-    from .junctions import find_junctions
     from .search import layer_affinity
     from .truth import match_edges
 
     xs, ys, pair_labels = [], [], []
-    for seed in tqdm(list(seeds), desc="scenes", unit="scene", disable=not progress):
-        scene = make_scene(int(seed), n_folds=int(seed) % 3)
-        try:
-            frame = prepare_depth(scene.depth, intrinsics=scene.intrinsics)
-        except FoldsenseError:
-            continue
-        edges = detect_edges(frame)
+    for scene, _, edges, junctions, beliefs in _analysed_scenes(seeds, progress):
         if len(edges) == 0:
             continue
-        junctions = find_junctions(edges)
-        beliefs = classify_junctions(junctions)
         axes = select_axes(axis_candidates(edges, junctions, beliefs), None)
         affinity = layer_affinity(junctions, beliefs)
         label = match_edges(edges, scene).label.astype(np.int64)

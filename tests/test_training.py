@@ -92,3 +92,22 @@ def test_the_shipped_dictionary_loads():
         assert forest.n_trees == 160
         config = forest.metadata["training_config"]
         assert config["first_seed"] + config["scenes"] <= EVAL_SEEDS.start
+
+
+def test_axis_svm_and_edge_model_train_and_load(tmp_path):
+    from foldsense.axis import AXIS_MODEL_FILE, AxisModel
+    from foldsense.graph import EDGE_MODEL_FILE, EdgeUnaryModel
+    from foldsense.training import AxisTrainingConfig, GraphTrainingConfig, train_axis_model, train_edge_model
+
+    svm = train_axis_model(AxisTrainingConfig(scenes=12, c_grid=(1.0,)), tmp_path, progress=False)
+    back = AxisModel.load(tmp_path / AXIS_MODEL_FILE)
+    assert back.metadata["candidates"] == svm.metadata["candidates"] > 0 and back.metadata["true_axes"] > 0
+    x = np.random.default_rng(0).normal(size=(5, len(back.mean)))
+    np.testing.assert_array_equal(back.probability(x), svm.probability(x))
+    edge = train_edge_model(GraphTrainingConfig(scenes=9), tmp_path, progress=False)
+    again = EdgeUnaryModel.load(tmp_path / EDGE_MODEL_FILE)
+    np.testing.assert_array_equal(again.pair_table, edge.pair_table)
+    p = again.probability(np.zeros((3, len(again.mean))))
+    np.testing.assert_allclose(p.sum(axis=1), 1.0)
+    with pytest.raises(ValueError, match="training range"):
+        GraphTrainingConfig(first_seed=EVAL_SEEDS.start)

@@ -1,0 +1,67 @@
+"""Trained models as files of plain arrays: no pickles, a JSON header, a SHA-256 over the arrays.
+
+Shared by the stages that ship a model (the dictionary's forests, the axis SVM, the factor graph's
+edge classifier): each names its format, version and arrays, and checks its own content.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .errors import ModelError
+
+__all__ = ["array_digest", "write_model", "read_model"]
+
+
+def array_digest(arrays: dict, scalars: dict | None = None) -> str:
+    """SHA-256 over each array's name, dtype, shape and bytes (in the given order), then ``scalars`` as JSON."""
+    h = hashlib.sha256()
+    for name, value in arrays.items():
+        arr = np.ascontiguousarray(value)
+        h.update(name.encode())
+        h.update(str(arr.dtype).encode())
+        h.update(str(arr.shape).encode())
+        h.update(arr.tobytes())
+    if scalars:
+        h.update(json.dumps(scalars, sort_keys=True).encode())
+    return h.hexdigest()
+
+
+def write_model(path: str | Path, header: dict, arrays: dict) -> Path:
+    """Write ``arrays`` and the JSON ``header`` to a compressed ``.npz``, atomically (no half-written file)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".part")
+    with open(tmp, "wb") as fh:
+        np.savez_compressed(fh, header=np.array(json.dumps(header)), **arrays)
+    tmp.replace(path)
+    return path
+
+
+def read_model(path: str | Path, fmt: str, version: int, names: tuple, what: str) -> tuple[dict, dict]:
+    """Read a file written by :func:`write_model`: its header and the arrays ``names``.
+
+    Raises
+    ------
+    ModelError
+        No file; not an ``.npz`` of plain arrays with a header (pickles are never loaded); another
+        format than ``fmt``; another ``version``.
+    """
+    path = Path(path)
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            header = json.loads(str(z["header"]))
+            arrays = {k: z[k] for k in names}
+    except FileNotFoundError as exc:
+        raise ModelError(f"no model file at {path}") from exc
+    except (KeyError, ValueError, TypeError, AttributeError, OSError, json.JSONDecodeError) as exc:
+        raise ModelError(f"{path.name} is not a foldsense {what} file ({exc})") from exc
+    if not isinstance(header, dict) or header.get("format") != fmt:
+        raise ModelError(f"{path.name} is not a foldsense {what} file")
+    if header.get("format_version") != version:
+        raise ModelError(f"{path.name} has model format {header.get('format_version')}, this foldsense reads {version}")
+    return header, arrays
