@@ -72,6 +72,9 @@ class Analysis:
         Every axis candidate with its features and probability.
     graph_result : GraphResult or None
         For "graph": hypotheses, their posteriors, treewidth and the inference path.
+    flap_sources : tuple of str
+        How each flap's polygon was closed: "map" (the graph's MAP upper edges), "marginals"
+        (its likely upper edges), "dfs" (the depth-first search), or "none" (not closed).
     """
 
     axes: list
@@ -94,6 +97,7 @@ class Analysis:
     beliefs: JunctionBeliefs | None = None
     axis_set: Axes | None = None
     graph_result: GraphResult | None = None
+    flap_sources: tuple = ()
 
     def to_dict(self) -> dict:
         """A JSON-ready summary: axes, polygons, edges with labels and marginals, timings."""
@@ -196,9 +200,11 @@ def analyze(
     affinity = layer_affinity(junctions, beliefs)
     area = float(frame.garment_mask.sum())
     graph_result = None
+    flap_sources: list[str] = []
     if method == "dfs":
         chains = [search_upper_layer(edges, junctions, beliefs, axes, k, search_params, affinity, area)
                   for k in range(len(axes))]
+        flap_sources = ["dfs" if c.found else "none" for c in chains]
         labels = edge_labels(len(edges), edges.outline, [c.axis_edges for c in chains], [c.chain for c in chains])
         marginals = np.zeros((len(edges), len(LABEL_NAMES)))
         marginals[np.arange(len(edges)), labels] = 1.0
@@ -209,8 +215,17 @@ def analyze(
         tick("graph")
         axes = Axes(np.asarray(graph_result.chosen, np.int64), axes.probability, candidates)
         upper = {int(e) for e in np.flatnonzero(graph_result.labels == int(Label.UPPER))}
-        chains = [search_upper_layer(edges, junctions, beliefs, axes, k, search_params, affinity, area, allowed=upper)
-                  for k in range(len(axes))]
+        likely = upper | {int(e) for e in np.flatnonzero(graph_result.marginals[:, int(Label.UPPER)] >= 0.2)}
+        chains = []
+        for k in range(len(axes)):
+            # the MAP's upper edges close the flap; failing that, the edges the marginals call
+            # likely upper; failing that, the depth-first search over all edges
+            for source, allowed in (("map", upper), ("marginals", likely), ("dfs", None)):
+                chain = search_upper_layer(edges, junctions, beliefs, axes, k, search_params, affinity, area, allowed=allowed)
+                if chain.found:
+                    break
+            chains.append(chain)
+            flap_sources.append(source if chain.found else "none")
         labels = graph_result.labels.astype(np.uint8)
         marginals = graph_result.marginals
     polygons = [flap_polygon(c.axis_segment, c.chain, edges.segments) for c in chains]
@@ -245,6 +260,7 @@ def analyze(
         beliefs=beliefs,
         axis_set=axes,
         graph_result=graph_result,
+        flap_sources=tuple(flap_sources),
     )
 
 

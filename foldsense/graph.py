@@ -102,6 +102,9 @@ class GraphSpec:
         Smallest probability any learned table entry keeps (so no evidence is ever certain).
     hypotheses : int
         Axis candidates (most probable first) the hypotheses are drawn from.
+    evidence_temperature : float
+        β in P(h | image) ∝ prior(h) · Z_h^β: how much the rest of the graph's fit moves the
+        choice of axes away from the axis SVM's (0: not at all).
     count_prior : tuple of float
         Prior of 0, 1 and 2 folds when the count is unknown.
     prune_noise : float
@@ -121,6 +124,7 @@ class GraphSpec:
     closure_violation: float = 0.05
     floor: float = 1e-3
     hypotheses: int = 4
+    evidence_temperature: float = 0.25
     count_prior: tuple = (0.34, 0.33, 0.33)
     prune_noise: float = 0.97
     bridge_frac: float = 0.15
@@ -457,50 +461,36 @@ def _validate(factors: list, n_edges: int) -> None:
 
 
 def _treewidth(factors: list, n_edges: int) -> tuple[int, list]:
-    """Treewidth bound and elimination order of the factors' interaction graph (min-fill)."""
-    import networkx as nx
-    from networkx.algorithms.approximation import treewidth_min_fill_in
+    """Width and order of a greedy min-fill elimination of the factors' interaction graph.
 
-    g = nx.Graph()
-    g.add_nodes_from(range(n_edges))
+    The width (largest neighbourhood eliminated) bounds the treewidth from above and sets the cost
+    of exact inference: gtsam's largest intermediate table has ``4 ** (width + 1)`` entries.
+    """
+    adj: dict[int, set] = {v: set() for v in range(n_edges)}
     for f in factors:
         for a, b in itertools.combinations(f.keys, 2):
-            g.add_edge(a, b)
-    order: list[int] = []
-    width = 0
-    for comp in nx.connected_components(g):
-        sub = g.subgraph(comp)
-        if len(comp) == 1:
-            order.extend(comp)
-            continue
-        w, decomposition = treewidth_min_fill_in(sub)
-        width = max(width, w)
-        order.extend(_min_fill_order(sub))
-    return width, order
-
-
-def _min_fill_order(g) -> list:
-    """Greedy min-fill elimination order of a small graph."""
-    adj = {v: set(g.neighbors(v)) for v in g.nodes}
-    order = []
+            adj[a].add(b)
+            adj[b].add(a)
+    order, width = [], 0
     while adj:
-        best, best_fill = None, None
+        best, best_key = None, None
         for v, nb in adj.items():
             fill = sum(1 for a, b in itertools.combinations(nb, 2) if b not in adj[a])
-            if best_fill is None or fill < best_fill or (fill == best_fill and len(nb) < len(adj[best])):
-                best, best_fill = v, fill
+            key = (fill, len(nb), v)
+            if best_key is None or key < best_key:
+                best, best_key = v, key
         nb = adj.pop(best)
+        width = max(width, len(nb))
         for a, b in itertools.combinations(nb, 2):
             adj[a].add(b)
             adj[b].add(a)
         for a in nb:
             adj[a].discard(best)
         order.append(best)
-    return order
+    return width, order
 
 
-def _solve(factors: list, n_edges: int, order: list, marginals: bool) -> tuple[np.ndarray, float, np.ndarray | None, float]:
-    """MAP labelling, its log score, per-edge marginals and log Z, by exact elimination in gtsam."""
+def _gtsam_graph(factors: list, n_edges: int, order: list):
     import gtsam
 
     graph = gtsam.DiscreteFactorGraph()
@@ -510,29 +500,50 @@ def _solve(factors: list, n_edges: int, order: list, marginals: bool) -> tuple[n
     ordering = gtsam.Ordering()
     for k in order:
         ordering.push_back(k)
+    return graph, ordering
+
+
+def _values(labels: np.ndarray):
+    import gtsam
+
+    v = gtsam.DiscreteValues()
+    for e, x in enumerate(labels):
+        v[e] = int(x)
+    return v
+
+
+def _map_and_evidence(factors: list, n_edges: int, order: list) -> tuple[np.ndarray, float, float]:
+    """MAP labelling (max-product), its log score and log Z (sum-product), by exact elimination in gtsam."""
+    graph, ordering = _gtsam_graph(factors, n_edges, order)
     mpe = graph.maxProduct(ordering).argmax()
     labels = np.array([mpe[e] for e in range(n_edges)], np.int64)
     score = float(sum(np.log(max(float(f.table[tuple(labels[list(f.keys)])]), 1e-300)) for f in factors))
     if not np.isfinite(score) or score < -600:
         raise RuntimeError("the hypothesis is infeasible")
-    if not marginals:
-        return labels, score, None, float("nan")
+    log_z = score - float(graph.sumProduct(ordering).logProbability(_values(labels)))
+    return labels, score, log_z
+
+
+def _marginals(factors: list, n_edges: int, order: list) -> np.ndarray:
+    """(N, 4) per-edge marginals (sum-product on gtsam's Bayes tree)."""
+    import gtsam
+
+    graph, ordering = _gtsam_graph(factors, n_edges, order)
     bayes_tree = graph.eliminateMultifrontal(ordering)
     probs = np.zeros((n_edges, 4))
+    v = gtsam.DiscreteValues()
     for e in range(n_edges):
         f = bayes_tree.marginalFactor(e)
-        v = gtsam.DiscreteValues()
         for s in range(4):
             v[e] = s
             probs[e, s] = f(v)
-    probs /= np.maximum(probs.sum(axis=1, keepdims=True), 1e-300)
-    # log Z from the MAP: log g(x*) - log P(x*)
-    bn = graph.sumProduct(ordering)
-    v = gtsam.DiscreteValues()
-    for e in range(n_edges):
-        v[e] = int(labels[e])
-    log_z = score - float(bn.logProbability(v))
-    return labels, score, probs, log_z
+    return probs / np.maximum(probs.sum(axis=1, keepdims=True), 1e-300)
+
+
+def _solve(factors: list, n_edges: int, order: list, marginals: bool) -> tuple[np.ndarray, float, np.ndarray | None, float]:
+    """MAP labelling, its log score, per-edge marginals (if asked) and log Z."""
+    labels, score, log_z = _map_and_evidence(factors, n_edges, order)
+    return labels, score, (_marginals(factors, n_edges, order) if marginals else None), log_z
 
 
 @dataclass(frozen=True, slots=True)
@@ -550,11 +561,14 @@ class GraphResult:
     chosen : tuple of int
         Their candidate indices.
     hypothesis_probability : (H,) float64
-        Posterior of each hypothesis tried.
+        Posterior of each hypothesis tried (those under 1 % set to 0).
     hypotheses : tuple of tuple of int
         Candidate indices of each hypothesis.
     hypothesis_labels : (H, N) int64
         The MAP labelling under each hypothesis.
+    hypothesis_log_prior, hypothesis_log_evidence : (H,) float64
+        log prior(h) and log Z_h of each hypothesis; the posterior is
+        ``softmax(log prior + evidence_temperature · log Z)``.
     treewidth : int
     path : str
         "exact", or "exact, triads dropped" / "exact, triads and closure dropped" (the fallback).
@@ -570,6 +584,8 @@ class GraphResult:
     hypothesis_probability: np.ndarray
     hypotheses: tuple
     hypothesis_labels: np.ndarray
+    hypothesis_log_prior: np.ndarray
+    hypothesis_log_evidence: np.ndarray
     treewidth: int
     path: str
     n_factors: int
@@ -677,28 +693,35 @@ def infer_labels(
         width_max = max(width_max, width)
         n_factors = max(n_factors, len(factors))
         try:
-            labels, score, probs, log_z = _solve(factors, n, order, marginals=True)
+            labels, score, log_z = _map_and_evidence(factors, n, order)
         except RuntimeError:
             continue
-        results.append((combo, labels, probs))
+        results.append([combo, labels, None, factors, order])
         log_post.append(log_z)
     if not results:  # every hypothesis infeasible: nothing is folded
         labels = np.where(edges.outline, L, N).astype(np.int64)
         marg = np.zeros((n, 4))
         marg[np.arange(n), labels] = 1.0
-        return GraphResult(labels, marg, (), (), np.zeros(0), (), np.zeros((0, n), np.int64), width_max, path, n_factors,
-                           1e3 * (time.perf_counter() - t0))
+        return GraphResult(labels, marg, (), (), np.zeros(0), (), np.zeros((0, n), np.int64), np.zeros(0), np.zeros(0),
+                           width_max, path, n_factors, 1e3 * (time.perf_counter() - t0))
     kept = [sets.index(r[0]) for r in results]
-    lp = np.asarray(log_post) + log_prior[kept]
+    lp = spec.evidence_temperature * np.asarray(log_post) + log_prior[kept]
     w = np.exp(lp - lp.max())
     w /= w.sum()
     best = int(np.argmax(lp))
+    # marginals of the hypotheses that carry weight (the rest would add less than 1 % each)
+    heavy = w >= 0.01
+    w = np.where(heavy, w, 0.0)
+    w /= w.sum()
+    for r, h in zip(results, heavy, strict=True):
+        r[2] = _marginals(r[3], n, r[4]) if h else np.zeros((n, 4))
     marg = np.tensordot(w, np.stack([r[2] for r in results]), axes=(0, 0))
     marg /= np.maximum(marg.sum(axis=1, keepdims=True), 1e-300)
     combo = results[best][0]
     return GraphResult(
         labels=results[best][1], marginals=marg, axes=tuple(tuple(cand.edges[i]) for i in combo), chosen=tuple(combo),
         hypothesis_probability=w, hypotheses=tuple(r[0] for r in results),
-        hypothesis_labels=np.stack([r[1] for r in results]), treewidth=width_max, path=path,
+        hypothesis_labels=np.stack([r[1] for r in results]), hypothesis_log_prior=log_prior[kept],
+        hypothesis_log_evidence=np.asarray(log_post), treewidth=width_max, path=path,
         n_factors=n_factors, ms=1e3 * (time.perf_counter() - t0),
     )
