@@ -113,7 +113,10 @@ class GraphSpec:
         An edge end with no junction link is linked to the (at most two) nearest edge ends within
         this fraction of ``max_dx`` (a gap in the detected outline), as the search does.
     max_treewidth : int
-        Above it, triads and then closure factors are dropped (the fallback).
+        Above it the fallback steps in: triads, then closure factors are dropped, then all but
+        ``max_live`` edges are fixed to noise, then continuity is dropped.
+    max_live : int
+        Edges kept by the fallback's pruning step.
     """
 
     name: str = "full"
@@ -129,6 +132,7 @@ class GraphSpec:
     prune_noise: float = 0.97
     bridge_frac: float = 0.15
     max_treewidth: int = 7
+    max_live: int = 48
 
     def __post_init__(self) -> None:
         unknown = set(self.families) - set(FACTOR_FAMILIES)
@@ -471,7 +475,10 @@ def _treewidth(factors: list, n_edges: int) -> tuple[int, list]:
         for a, b in itertools.combinations(f.keys, 2):
             adj[a].add(b)
             adj[b].add(a)
-    order, width = [], 0
+    order = [v for v, nb in adj.items() if not nb]  # unary-only edges eliminate for free
+    for v in order:
+        del adj[v]
+    width = 0
     while adj:
         best, best_key = None, None
         for v, nb in adj.items():
@@ -571,7 +578,8 @@ class GraphResult:
         ``softmax(log prior + evidence_temperature · log Z)``.
     treewidth : int
     path : str
-        "exact", or "exact, triads dropped" / "exact, triads and closure dropped" (the fallback).
+        "exact", or the furthest fallback step any hypothesis needed: "exact, triads dropped",
+        "exact, triads and closure dropped", "exact, pruned to max_live edges", "unary only".
     n_factors : int
     ms : float
         Inference time (milliseconds), building included.
@@ -612,6 +620,20 @@ def _hypotheses(axes: Axes, n_folds: int | None, spec: GraphSpec) -> tuple[list,
     if not sets:
         sets, logp = [()], [0.0]
     return sets, np.asarray(logp, float)
+
+
+_FALLBACKS = ("exact", "triads", "closure", "pruned", "continuity")
+"""What the fallback does, step by step, while the treewidth exceeds ``max_treewidth``: drop the
+triad factors, then the closure factors, then fix all but the ``max_live`` edges least likely
+noise to noise, then drop continuity (the unary factors alone are always exact)."""
+_FALLBACK_PATHS = ("exact", "exact, triads dropped", "exact, triads and closure dropped",
+                   "exact, pruned to max_live edges", "unary only")
+_FALLBACK_PATHS_INDEX = {name: i for i, name in enumerate(_FALLBACK_PATHS)}
+
+
+def _without(spec: GraphSpec, family: str) -> GraphSpec:
+    fields = {k: getattr(spec, k) for k in GraphSpec.__dataclass_fields__}
+    return GraphSpec(**{**fields, "families": tuple(f for f in spec.families if f != family)})
 
 
 def junction_links(edges: Edges, junctions: Junctions, bridge_frac: float) -> np.ndarray:
@@ -676,20 +698,32 @@ def infer_labels(
     links = junction_links(edges, junctions, spec.bridge_frac)
     results, log_post = [], []
     width_max, path, n_factors = 0, "exact", 0
+    settled = None  # the fallback step, pruning and order: the factors' structure is the same in every hypothesis
     for combo in sets:
         axis_edges = set().union(*(set(cand.edges[i]) for i in combo)) if combo else set()
-        local = spec
-        for fallback in ("exact", "exact, triads dropped", "exact, triads and closure dropped"):
+        local, noise = spec, fixed_noise & ~np.isin(np.arange(n), list(axis_edges))
+        if settled is not None:
+            step, local, noise_extra, order = settled
             factors = build_hypothesis_graph(n, unary, links, junctions.triads, beliefs.proba,
-                                             model.pair_table, axis_edges, local, fixed_noise & ~np.isin(np.arange(n), list(axis_edges)))
+                                             model.pair_table, axis_edges, local, (noise | noise_extra) & ~on_candidate)
+            _validate(factors, n)
+        for step in (() if settled is not None else _FALLBACKS):
+            if step == "pruned":  # keep the max_live edges least likely noise (and the candidates')
+                keep = np.argsort(unary[:, N], kind="stable")[: spec.max_live]
+                noise = noise | ~np.isin(np.arange(n), keep)
+                noise &= ~on_candidate
+            elif step != "exact":
+                local = _without(local, step)
+            factors = build_hypothesis_graph(n, unary, links, junctions.triads, beliefs.proba,
+                                             model.pair_table, axis_edges, local, noise)
             _validate(factors, n)
             width, order = _treewidth(factors, n)
             if width <= spec.max_treewidth:
                 break
-            drop = "triads" if local.has("triads") else "closure"
-            local = GraphSpec(**{**{k: getattr(local, k) for k in GraphSpec.__dataclass_fields__},
-                                 "families": tuple(f for f in local.families if f != drop)})
-            path = "exact, triads dropped" if drop == "triads" else "exact, triads and closure dropped"
+        if settled is None:
+            settled = (step, local, noise & ~fixed_noise, order)
+        if step != "exact":
+            path = _FALLBACK_PATHS[max(_FALLBACKS.index(step), _FALLBACK_PATHS_INDEX.get(path, 0))]
         width_max = max(width_max, width)
         n_factors = max(n_factors, len(factors))
         try:

@@ -160,15 +160,30 @@ def _segments_cross(p1, p2, q1, q2, tol_px: float = 3.0) -> bool:
     return bool(et < t < 1 - et and eu < u < 1 - eu)
 
 
-def _crosses_path(points: list, new_pts: list) -> bool:
-    """Whether the polyline ``points`` extended by ``new_pts`` intersects itself."""
-    full = points + new_pts
+def _crosses_path(points: list, new_pts: list, tol_px: float = 3.0) -> bool:
+    """Whether the polyline ``points`` extended by ``new_pts`` intersects itself.
+
+    Each new piece is tested against every older, non-adjacent piece at once (the test of
+    :func:`_segments_cross`, vectorised).
+    """
+    full = np.asarray(points + new_pts, float)
     n_old = len(points)
-    for k in range(max(n_old - 1, 0), len(full) - 1):  # each new piece against all older, non-adjacent ones
-        a, b = full[k], full[k + 1]
-        for m in range(0, k - 1):
-            if _segments_cross(a, b, full[m], full[m + 1]):
-                return True
+    for k in range(max(n_old - 1, 0), len(full) - 1):
+        if k < 2:
+            continue
+        p1, p2 = full[k], full[k + 1]
+        q1, q2 = full[: k - 1], full[1:k]  # pieces m = 0 … k-2
+        r, d = p2 - p1, q2 - q1
+        denom = r[0] * d[:, 1] - r[1] * d[:, 0]
+        w = q1 - p1
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = (w[:, 0] * d[:, 1] - w[:, 1] * d[:, 0]) / denom
+            u = (w[:, 0] * r[1] - w[:, 1] * r[0]) / denom
+        et = tol_px / max(float(np.hypot(*r)), 1e-9)
+        eu = tol_px / np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-9)
+        hit = (np.abs(denom) >= 1e-12) & (t > et) & (t < 1 - et) & (u > eu) & (u < 1 - eu)
+        if hit.any():
+            return True
     return False
 
 

@@ -124,3 +124,13 @@ def test_graph_method_contract(scene_one_fold):
     assert "graph" in res.timings_ms
     with pytest.raises(fs.SpecError):
         fs.analyze(scene_one_fold.depth, method="graph", graph="no_such_model")
+
+
+def test_graph_fallback_when_the_treewidth_is_too_large(scene_one_fold, tmp_path):
+    spec = tmp_path / "narrow.toml"
+    spec.write_text('[model]\nname = "narrow"\n[parameters]\nmax_treewidth = 1\nmax_live = 6\n')
+    res = fs.analyze(scene_one_fold.depth, n_folds=1, method="graph", graph=spec)
+    gr = res.graph_result
+    assert gr.path != "exact" and gr.treewidth <= 1
+    np.testing.assert_allclose(res.marginals.sum(axis=1), 1.0, atol=1e-9)
+    assert len(res.axes) == 1
