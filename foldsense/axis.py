@@ -30,7 +30,7 @@ from .dictionary import JUNCTION_CLASSES, JunctionBeliefs, decode_label
 from .edges import Edges
 from .errors import ModelError
 from .junctions import Junctions
-from .modelfile import array_digest, read_model, write_model
+from .modelfile import array_digest, read_model, shipped_model_path, write_model
 
 __all__ = [
     "CORNER_TYPES",
@@ -404,12 +404,7 @@ AXIS_MODEL_FILE = "axis_svm.npz"
 
 @functools.lru_cache(maxsize=1)
 def _default_axis_model() -> AxisModel:
-    from importlib.resources import as_file, files
-
-    with as_file(files("foldsense") / "data" / AXIS_MODEL_FILE) as path:
-        if not Path(path).is_file():
-            raise ModelError("no trained axis SVM ships with this installation; run `foldsense train --what axis`")
-        return AxisModel.load(path)
+    return AxisModel.load(shipped_model_path(AXIS_MODEL_FILE, "axis SVM", "foldsense train --what axis"))
 
 
 # --- selection -------------------------------------------------------------------------------------

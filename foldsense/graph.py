@@ -51,7 +51,7 @@ from .dictionary import JUNCTION_CLASSES, N_LABELS, JunctionBeliefs, decode_labe
 from .edges import Edges
 from .errors import ModelError, SpecError
 from .junctions import Junctions
-from .modelfile import array_digest, read_model, write_model
+from .modelfile import array_digest, read_model, shipped_model_path, write_model
 from .types import Label
 
 __all__ = [
@@ -299,12 +299,7 @@ EDGE_MODEL_FILE = "edge_unary.npz"
 
 @functools.lru_cache(maxsize=1)
 def _default_unary() -> EdgeUnaryModel:
-    from importlib.resources import as_file, files
-
-    with as_file(files("foldsense") / "data" / EDGE_MODEL_FILE) as path:
-        if not Path(path).is_file():
-            raise ModelError("no trained edge model ships with this installation; run `foldsense train --what graph`")
-        return EdgeUnaryModel.load(path)
+    return EdgeUnaryModel.load(shipped_model_path(EDGE_MODEL_FILE, "edge model", "foldsense train --what graph"))
 
 
 # --- factor tables --------------------------------------------------------------------------------

@@ -14,7 +14,7 @@ import numpy as np
 
 from .errors import ModelError
 
-__all__ = ["array_digest", "write_model", "read_model"]
+__all__ = ["array_digest", "write_model", "read_model", "shipped_model_path"]
 
 
 def array_digest(arrays: dict, scalars: dict | None = None) -> str:
@@ -65,3 +65,14 @@ def read_model(path: str | Path, fmt: str, version: int, names: tuple, what: str
     if header.get("format_version") != version:
         raise ModelError(f"{path.name} has model format {header.get('format_version')}, this foldsense reads {version}")
     return header, arrays
+
+
+def shipped_model_path(name: str, what: str, train_command: str) -> Path:
+    """Path of a model file shipped in the package's ``data/``; a :class:`ModelError` naming the
+    command that makes it when it is missing."""
+    from importlib.resources import files
+
+    path = Path(str(files("foldsense") / "data" / name))
+    if not path.is_file():
+        raise ModelError(f"no trained {what} ships with this installation; run `{train_command}`")
+    return path
