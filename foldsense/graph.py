@@ -127,7 +127,7 @@ class GraphSpec:
     closure_violation: float = 0.05
     floor: float = 1e-3
     hypotheses: int = 4
-    evidence_temperature: float = 0.25
+    evidence_temperature: float = 0.1
     count_prior: tuple = (0.34, 0.33, 0.33)
     prune_noise: float = 0.97
     bridge_frac: float = 0.15
