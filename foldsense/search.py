@@ -9,8 +9,8 @@ The search is the tuple ⟨E, A, T⟩ of the paper:
   flap's; at an L (or a bare corner, or a gap in the outline) the outline edge that is not the
   axis's;
 * **actions A**: the junction criteria — from edge i to every edge j whose start lies within
-  ``λ·max_dx`` of i's end (:attr:`Junctions.pairs`); after them, tried last, the few edges
-  starting nearest i's end within ``bridge_frac·max_dx`` (across a gap in the detected outline);
+  ``λ·max_dx`` of i's end (:attr:`Junctions.pairs`); where there is none (a gap in the detected
+  outline), the few edges starting nearest i's end within ``bridge_frac·max_dx``;
 * **transition T**: the most probable junction: each action is scored by the dictionary's
   probability that i and j share a layer in a triad holding both (0.5 where no triad does), and
   actions are tried best first;
@@ -51,10 +51,9 @@ class SearchParams:
         The chain may also close on an edge whose end lies within this fraction of ``max_dx`` of
         the axis's start, when the goal edge itself is missed.
     bridge_frac : float
-        After its junction actions, an edge's actions include the edges starting within this
-        fraction of ``max_dx`` of its end (nearest first, at most ``bridge_options``): the
-        detected outline has gaps wider than ``λ·max_dx``, which the search may cross when the
-        junction actions lead nowhere.
+        An edge with no junction action (a gap wider than ``λ·max_dx`` in the detected outline)
+        takes as actions the edges starting within this fraction of ``max_dx`` of its end,
+        nearest first (at most ``bridge_options``).
     bridge_options : int
     start_frac : float
         Besides the start edge the axis-end junction names, the search may start on any edge
@@ -244,11 +243,11 @@ def search_upper_layer(
     def ranked(i: int, path: set) -> list[int]:
         options = [j for j in succ.get(i, []) if j not in banned and j not in path]
         score = {j: affinity.get((min(i, j), max(i, j)), 0.5) for j in options}
-        options = sorted(options, key=lambda j: -score[j])
-        # after the junction actions, the nearest starts across a gap in the detected outline
-        near = [int(j) for j in np.argsort(gap[i]) if gap[i, j] < bridge and j not in banned and j not in path
-                and j not in score]
-        return options + near[: params.bridge_options]
+        if options:
+            return sorted(options, key=lambda j: -score[j])
+        # no junction action: the nearest starts across a gap in the detected outline
+        near = [int(j) for j in np.argsort(gap[i]) if gap[i, j] < bridge and j not in banned and j not in path]
+        return near[: params.bridge_options]
 
     # starts: the named edge, then the other edges leaving the axis's end, nearest first
     from_q = np.hypot(*(seg[:, 0] - q_axis).T)
