@@ -1,7 +1,8 @@
 """The public call: one depth image in, the garment's folds out.
 
 ``foldsense.analyze(depth, n_folds=None, method="dfs")`` runs every stage — depth → edges →
-junctions → dictionary → axis → search → layers — and returns an :class:`Analysis`.
+junctions → dictionary → axis → search (``method="dfs"``) or graph (``method="graph"``) → layers —
+and returns an :class:`Analysis`.
 """
 
 from __future__ import annotations
@@ -13,11 +14,11 @@ from pathlib import Path
 import numpy as np
 
 from .axis import Axes, AxisModel, axis_candidates, select_axes
-from .graph import GraphResult, infer_labels
 from .depth import DEPTH_SCALE_MM, prepare_depth
 from .dictionary import JunctionBeliefs, JunctionDictionary, classify_junctions
 from .edges import EdgeParams, Edges, detect_edges
 from .errors import MethodError
+from .graph import GraphResult, infer_labels
 from .junctions import JunctionParams, Junctions, find_junctions
 from .layers import edge_labels, flap_polygon, lower_layer, polygon_mask
 from .search import SearchParams, layer_affinity, search_upper_layer

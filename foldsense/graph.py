@@ -24,16 +24,18 @@ factor families (each can be switched off by a model spec in ``graphs/``):
     The number of folds. Conditioning, not a factor over all edges: the axis is one of the axis
     stage's candidates, so the model is solved once per *hypothesis* — a set of non-overlapping
     candidates clamped to axis, every other edge barred from it — and the hypotheses are combined
-    exactly: P(h | image) ∝ prior(h) · Z_h, where prior(h) holds the SVM's probabilities and the
-    count (exactly ``n_folds`` when known, a prior over 0, 1, 2 when not) and Z_h is the
-    hypothesis's partition function. The MAP is the best hypothesis's max-product labelling; the
+    exactly: P(h | image) ∝ prior(h) · Z_h^β, where prior(h) holds the SVM's probabilities and the
+    count (exactly ``n_folds`` when known, a prior over 0, 1, 2 when not), Z_h is the
+    hypothesis's partition function and β the spec's ``evidence_temperature``. The MAP is the best hypothesis's max-product labelling; the
     marginals are the mixture of the hypotheses' sum-product marginals.
 
 Without ``axis_count`` the hypotheses are every candidate set up to two axes with a flat count
 prior. Inference is exact (variable elimination with a min-fill ordering). Edges the unary factor
 calls noise with probability ≥ ``prune_noise`` are fixed to noise before the graph is built;
-if the treewidth of what is left exceeds ``max_treewidth`` the weakest factors (triads, then
-closure) are dropped until it fits, and the result records which path the frame took.
+if the width of the elimination exceeds ``max_treewidth`` the fallback steps in (drop triads,
+then closure, then prune to the ``max_live`` edges least likely noise, then continuity), and the
+result records which path the frame took. Junction links include bridges across gaps in the
+detected outline (:func:`junction_links`).
 """
 
 from __future__ import annotations
