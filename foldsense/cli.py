@@ -86,7 +86,8 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate.add_argument("--folds", type=int, choices=(0, 1, 2), default=1)
     evaluate.add_argument("--model", type=Path, default=None,
                           help="junction dictionary folder (default: the forests shipped with the package)")
-    evaluate.add_argument("--method", default="dfs", help="pipeline: inference method(s), comma-separated (default dfs)")
+    evaluate.add_argument("--method", default="dfs",
+                          help="pipeline: methods, comma-separated: dfs, graph, graph:SPEC (default dfs)")
     evaluate.add_argument("--unknown-folds", action="store_true", help="pipeline: do not tell analyze the fold count")
 
     train = sub.add_parser("train", help="train the junction dictionary's two forests and the axis SVM from training seeds")
@@ -147,13 +148,18 @@ def main(argv: list[str] | None = None) -> int:
             for axis, p in zip(result.axes, result.axis_probability, strict=True):
                 print(f"axis ({axis[0][0]:.0f}, {axis[0][1]:.0f}) -> ({axis[1][0]:.0f}, {axis[1][1]:.0f}) px, p = {p:.2f}")
         elif args.command == "evaluate":
-            from .evaluate import evaluate_depth, evaluate_junctions, evaluate_pipeline
+            from .evaluate import evaluate_depth, evaluate_junctions
 
             if args.stage == "pipeline":
-                for method in args.method.split(","):
-                    print(evaluate_pipeline(args.n, n_folds=args.folds, method=method.strip(),
-                                            unknown_folds=args.unknown_folds).markdown())
+                from .evaluate import evaluate_methods, side_by_side_markdown
+
+                methods = tuple(m.strip() for m in args.method.split(",") if m.strip())
+                reports = evaluate_methods(args.n, methods=methods, n_folds=args.folds, unknown_folds=args.unknown_folds)
+                for report in reports.values():
+                    print(report.markdown())
                     print()
+                if len(reports) > 1:
+                    print(side_by_side_markdown(reports))
             elif args.stage == "depth":
                 print(evaluate_depth(args.n, n_folds=args.folds).markdown())
             else:

@@ -28,6 +28,8 @@ __all__ = [
     "score_scene",
     "PipelineReport",
     "evaluate_pipeline",
+    "evaluate_methods",
+    "side_by_side_markdown",
 ]
 
 TRAIN_SEEDS = range(0, 1_000_000)
@@ -316,20 +318,54 @@ def evaluate_pipeline(
     first_seed: int = EVAL_SEEDS.start, config: SceneConfig | None = None, progress: bool = False,
 ) -> PipelineReport:
     """Run :func:`foldsense.analyze` on ``n`` held-out scenes and score axes and flaps."""
+    return evaluate_methods(n, methods=(method,), n_folds=n_folds, unknown_folds=unknown_folds, first_seed=first_seed,
+                            config=config, progress=progress)[method]
+
+
+def evaluate_methods(
+    n: int = 100, *, methods: tuple = ("dfs",), n_folds: int = 1, unknown_folds: bool = False,
+    first_seed: int = EVAL_SEEDS.start, config: SceneConfig | None = None, progress: bool = False,
+) -> dict:
+    """:func:`evaluate_pipeline` for several methods on the very same scenes: ``{method: PipelineReport}``.
+
+    A method is "dfs", "graph" (the full model) or "graph:NAME" for a model spec in ``graphs/``.
+    """
     from tqdm import tqdm
 
     from .analysis import analyze
 
     config = config or SceneConfig(n_folds=n_folds)
-    outcomes = []
+    outcomes: dict[str, list] = {m: [] for m in methods}
     for seed in tqdm(range(first_seed, first_seed + n), desc="scenes", unit="scene", disable=not progress):
         scene = make_scene(seed, config)
-        try:
-            result = analyze(scene.depth, n_folds=None if unknown_folds else scene.n_folds, method=method,
-                             intrinsics=scene.intrinsics)
-        except FoldsenseError as exc:
-            outcomes.append(SceneOutcome(seed, scene.n_folds, 0, 0, 0, (), False, np.zeros(0, bool), np.zeros(0, bool), {},
-                                         type(exc).__name__))
-            continue
-        outcomes.append(score_scene(scene, result))
-    return PipelineReport(method, n_folds, unknown_folds, tuple(outcomes))
+        for m in methods:
+            name, _, spec = m.partition(":")
+            try:
+                result = analyze(scene.depth, n_folds=None if unknown_folds else scene.n_folds, method=name,
+                                 intrinsics=scene.intrinsics, graph=spec or "full")
+            except FoldsenseError as exc:
+                outcomes[m].append(SceneOutcome(seed, scene.n_folds, 0, 0, 0, (), False, np.zeros(0, bool),
+                                                np.zeros(0, bool), {}, type(exc).__name__))
+                continue
+            outcomes[m].append(score_scene(scene, result))
+    return {m: PipelineReport(m, n_folds, unknown_folds, tuple(o)) for m, o in outcomes.items()}
+
+
+def side_by_side_markdown(reports: dict) -> str:
+    """One table, a row per method (and the paper's row), of the axis and upper-layer rates."""
+    any_report = next(iter(reports.values()))
+    k, unknown = any_report.n_folds, any_report.unknown_folds
+    head = ("| method | axis ≥ 1 | axes all | exact axis set | upper ≥ 1 | upper all | upper given a right axis "
+            "| median ms |")
+    lines = [f"{k} fold(s), fold count {'unknown' if unknown else 'known'}, {any_report.rates()['scenes']} scenes "
+             "(the same for every method):", "", head, "|---|---|---|---|---|---|---|---|"]
+    for name, report in reports.items():
+        r = report.rates()
+        lines.append(f"| {name} | {r['axis_at_least_one']:.1%} | {r['axis_all']:.1%} | {r['axis_exact_set']:.1%} | "
+                     f"{r['upper_at_least_one']:.1%} | {r['upper_all']:.1%} | {r['upper_given_axis']:.1%} | "
+                     f"{r['ms_median']:.0f} |")
+    paper = {1: "| paper | 91% | 91% | 80% (unknown count) | 83.0% | 83.0% | – | – |",
+             2: "| paper | 97% | 87% | – | 90% | 80% | – | – |"}
+    if k in paper:
+        lines.append(paper[k])
+    return "\n".join(lines)

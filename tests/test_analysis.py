@@ -134,3 +134,18 @@ def test_graph_fallback_when_the_treewidth_is_too_large(scene_one_fold, tmp_path
     assert gr.path != "exact" and gr.treewidth <= 1
     np.testing.assert_allclose(res.marginals.sum(axis=1), 1.0, atol=1e-9)
     assert len(res.axes) == 1
+
+
+def test_methods_side_by_side_on_the_same_scenes():
+    from foldsense.evaluate import evaluate_methods, side_by_side_markdown
+
+    reports = evaluate_methods(2, methods=("dfs", "graph:no_triads"), n_folds=1)
+    assert list(reports) == ["dfs", "graph:no_triads"]
+    seeds = [[o.seed for o in r.outcomes] for r in reports.values()]
+    assert seeds[0] == seeds[1] and len(seeds[0]) == 2
+    for report in reports.values():
+        rates = report.rates()
+        assert 0.0 <= rates["axis_at_least_one"] <= 1.0 and rates["scenes"] == 2
+        assert "Table 3" in report.markdown()
+    table = side_by_side_markdown(reports)
+    assert "| dfs |" in table and "| graph:no_triads |" in table and "| paper |" in table
