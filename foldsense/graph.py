@@ -133,7 +133,7 @@ class GraphSpec:
     count_prior: tuple = (0.34, 0.33, 0.33)
     prune_noise: float = 0.97
     bridge_frac: float = 0.15
-    max_treewidth: int = 7
+    max_treewidth: int = 5
     max_live: int = 48
 
     def __post_init__(self) -> None:
