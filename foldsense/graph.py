@@ -52,7 +52,7 @@ from .axis import Axes
 from .dictionary import JUNCTION_CLASSES, N_LABELS, JunctionBeliefs, decode_label
 from .edges import Edges
 from .errors import ModelError, SpecError
-from .junctions import Junctions
+from .junctions import Junctions, end_to_start_gaps
 from .modelfile import array_digest, read_model, shipped_model_path, write_model
 from .types import Label
 
@@ -415,7 +415,8 @@ def build_hypothesis_graph(
         for t, (a, b, c) in enumerate(np.asarray(triads).tolist()):
             if not (live[a] and live[b] and live[c]):
                 continue
-            table = np.maximum(triad_label_table(triad_proba[t]), floor * triad_label_table(triad_proba[t]).max())
+            table = triad_label_table(triad_proba[t])
+            table = np.maximum(table, floor * table.max())
             if spec.has("triads"):
                 tt = table ** spec.triad_temperature
                 factors.append(_Factor((a, b, c), tt / tt.max(), "triads"))
@@ -544,12 +545,6 @@ def _marginals(factors: list, n_edges: int, order: list) -> np.ndarray:
     return probs / np.maximum(probs.sum(axis=1, keepdims=True), 1e-300)
 
 
-def _solve(factors: list, n_edges: int, order: list, marginals: bool) -> tuple[np.ndarray, float, np.ndarray | None, float]:
-    """MAP labelling, its log score, per-edge marginals (if asked) and log Z."""
-    labels, score, log_z = _map_and_evidence(factors, n_edges, order)
-    return labels, score, (_marginals(factors, n_edges, order) if marginals else None), log_z
-
-
 @dataclass(frozen=True, slots=True)
 class GraphResult:
     """What the factor graph decided for a frame.
@@ -640,9 +635,7 @@ def junction_links(edges: Edges, junctions: Junctions, bridge_frac: float) -> np
     pairs = np.asarray(junctions.pairs, np.int64).reshape(-1, 2)
     if n < 2:
         return pairs
-    seg = edges.segments
-    gap = np.hypot(*(seg[:, None, 1, :] - seg[None, :, 0, :]).transpose(2, 0, 1))  # end of i → start of j
-    np.fill_diagonal(gap, np.inf)
+    gap = end_to_start_gaps(edges)
     reach = bridge_frac * edges.max_dx
     has_out = np.zeros(n, bool)
     has_in = np.zeros(n, bool)

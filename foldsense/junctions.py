@@ -48,6 +48,7 @@ __all__ = [
     "EXTENDED_FEATURE_NAMES",
     "find_junctions",
     "triad_features",
+    "end_to_start_gaps",
 ]
 
 PAPER_FEATURE_NAMES = ("l12", "l13", "dl23", "a12", "a13", "da23", "dD2", "dD3", "dD'2", "dD'3")
@@ -125,12 +126,17 @@ class Junctions:
         return f"Junctions(pairs={len(self.pairs)}, corners={len(self.corners)}, triads={len(self.triads)})"
 
 
-def _pairs(edges: Edges, threshold: float) -> np.ndarray:
+def end_to_start_gaps(edges: Edges) -> np.ndarray:
+    """(N, N) distance (pixels) from the end of edge i to the start of edge j; inf on the diagonal."""
     b = edges.segments[:, 1]
     a = edges.segments[:, 0]
     dist = np.hypot(*(b[:, None, :] - a[None, :, :]).transpose(2, 0, 1))
     np.fill_diagonal(dist, np.inf)
-    return np.argwhere(dist < threshold)
+    return dist
+
+
+def _pairs(edges: Edges, threshold: float) -> np.ndarray:
+    return np.argwhere(end_to_start_gaps(edges) < threshold)
 
 
 def _chain_triads(pairs: np.ndarray, n: int) -> np.ndarray:

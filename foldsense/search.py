@@ -32,7 +32,7 @@ import numpy as np
 from .axis import Axes, CORNER_TYPES
 from .dictionary import JunctionBeliefs, same_layer_positions
 from .edges import Edges
-from .junctions import Junctions
+from .junctions import Junctions, end_to_start_gaps
 
 __all__ = ["FlapChain", "SearchParams", "layer_affinity", "search_upper_layer", "upper_layer_ends"]
 
@@ -109,13 +109,13 @@ def layer_affinity(junctions: Junctions, beliefs: JunctionBeliefs) -> dict[tuple
     out: dict[tuple[int, int], float] = {}
     if len(junctions.triads) == 0:
         return out
-    labels = np.arange(beliefs.proba.shape[1])
-    pos = same_layer_positions(labels)  # (L, 2) positions in the ordering-0 frame
-    for t, tri in enumerate(junctions.triads):
-        for a, b in ((0, 1), (0, 2), (1, 2)):
-            sel = (pos[:, 0] == a) & (pos[:, 1] == b)
-            p = float(beliefs.proba[t, sel].sum())
-            key = (int(min(tri[a], tri[b])), int(max(tri[a], tri[b])))
+    pos = same_layer_positions(np.arange(beliefs.proba.shape[1]))  # (L, 2) positions in the ordering-0 frame
+    position_pairs = ((0, 1), (0, 2), (1, 2))
+    # P(the triad's edges at positions a, b share a layer), every triad at once: (T, 3)
+    shared = np.stack([beliefs.proba[:, (pos[:, 0] == a) & (pos[:, 1] == b)].sum(axis=1) for a, b in position_pairs], axis=1)
+    for tri, row in zip(junctions.triads.tolist(), shared.tolist(), strict=True):
+        for (a, b), p in zip(position_pairs, row, strict=True):
+            key = (min(tri[a], tri[b]), max(tri[a], tri[b]))
             out[key] = max(out.get(key, 0.0), p)
     return out
 
@@ -140,30 +140,12 @@ def upper_layer_ends(axes: Axes, k: int, junctions: Junctions) -> tuple[int, int
     return start, goal
 
 
-def _segments_cross(p1, p2, q1, q2, tol_px: float = 3.0) -> bool:
-    """Whether segments p1p2 and q1q2 cross at a point more than ``tol_px`` from all four ends.
-
-    Detected ends meeting at a junction overshoot each other by a pixel or two; such touches are
-    not a self-intersection of the flap's outline.
-    """
-    p1, p2, q1, q2 = (np.asarray(v, float) for v in (p1, p2, q1, q2))
-    r, d = p2 - p1, q2 - q1
-    denom = r[0] * d[1] - r[1] * d[0]
-    if abs(denom) < 1e-12:
-        return False
-    w = q1 - p1
-    t = (w[0] * d[1] - w[1] * d[0]) / denom
-    u = (w[0] * r[1] - w[1] * r[0]) / denom
-    lr, ld = max(float(np.hypot(*r)), 1e-9), max(float(np.hypot(*d)), 1e-9)
-    et, eu = tol_px / lr, tol_px / ld
-    return bool(et < t < 1 - et and eu < u < 1 - eu)
-
-
 def _crosses_path(points: list, new_pts: list, tol_px: float = 3.0) -> bool:
     """Whether the polyline ``points`` extended by ``new_pts`` intersects itself.
 
-    Each new piece is tested against every older, non-adjacent piece at once (the test of
-    :func:`_segments_cross`, vectorised).
+    Each new piece is tested against every older, non-adjacent piece at once; two pieces cross
+    when they meet more than ``tol_px`` from all four of their ends (detected ends meeting at a
+    junction overshoot each other by a pixel or two; such touches are no self-intersection).
     """
     full = np.asarray(points + new_pts, float)
     n_old = len(points)
@@ -236,8 +218,7 @@ def search_upper_layer(
     def closes(i: int) -> bool:
         return i == goal or float(np.hypot(*(seg[i, 1] - p_axis))) < close
 
-    gap = np.hypot(*(seg[:, None, 1, :] - seg[None, :, 0, :]).transpose(2, 0, 1))  # end of i → start of j
-    np.fill_diagonal(gap, np.inf)
+    gap = end_to_start_gaps(edges)
     bridge = params.bridge_frac * edges.max_dx
 
     def ranked(i: int, path: set) -> list[int]:

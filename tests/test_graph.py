@@ -13,7 +13,8 @@ from foldsense.graph import (
     FACTOR_FAMILIES,
     GraphSpec,
     _closure_table,
-    _solve,
+    _map_and_evidence,
+    _marginals,
     _treewidth,
     _validate,
     build_hypothesis_graph,
@@ -88,7 +89,8 @@ def test_map_and_marginals_equal_brute_force(small_graph):
     _validate(factors, n)
     assert {f.family for f in factors} == {"unary", "continuity", "triads", "closure"}
     width, order = _treewidth(factors, n)
-    labels, score, probs, log_z = _solve(factors, n, order, marginals=True)
+    labels, score, log_z = _map_and_evidence(factors, n, order)
+    probs = _marginals(factors, n, order)
     b_labels, b_score, b_probs, b_log_z = _brute_force(factors, n)
     assert labels.tolist() == b_labels.tolist() and labels[0] == A  # the hypothesis clamps edge 0
     assert score == pytest.approx(b_score, abs=1e-9)
@@ -115,7 +117,8 @@ def test_every_model_spec_loads_builds_and_infers():
                                          rng.dirichlet(np.ones(N_LABELS), size=1), np.ones((4, 4)), {0}, spec)
         _validate(factors, n)
         _, order = _treewidth(factors, n)
-        labels, *_ = _solve(factors, n, order, marginals=True)
+        labels, *_ = _map_and_evidence(factors, n, order)
+        np.testing.assert_allclose(_marginals(factors, n, order).sum(axis=1), 1.0)
         assert labels[0] == A and (labels[1:] != A).all()
     assert "triads" not in load_spec("no_triads").families
 
