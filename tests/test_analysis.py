@@ -57,7 +57,8 @@ def test_clean_scenes_end_to_end(clean_scenes):
             continue
     axes = sum(o.axes_matched for o in outcomes)
     flaps = sum(o.flaps_correct for o in outcomes)
-    # measured when written: 11 analysed, 10 axes right, 6 flaps with IoU ≥ 0.8
+    # measured: 11 analysed, 10 axes right, 6 flaps with IoU ≥ 0.8 when written; 5 flaps after the
+    # later search changes (the floor below is the last measurement)
     assert len(outcomes) >= 10
     assert axes >= 9
     assert flaps >= 5
