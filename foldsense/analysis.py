@@ -20,7 +20,7 @@ from .edges import EdgeParams, Edges, detect_edges
 from .errors import MethodError
 from .graph import GraphResult, infer_labels
 from .junctions import JunctionParams, Junctions, find_junctions
-from .layers import edge_labels, flap_polygon, lower_layer, polygon_mask
+from .layers import double_layer_flap, edge_labels, edges_along, flap_polygon, lower_layer, mask_polygon, polygon_mask
 from .search import SearchParams, layer_affinity, search_upper_layer
 from .types import KINECT, DepthFrame, Intrinsics, Label, readonly
 
@@ -44,14 +44,16 @@ class Analysis:
     axis_probability : list of float
         The axis SVM's probability for each axis.
     layers : list of (H, W) bool
-        The flap folded over each axis, same order; all False where its search failed.
+        The flap folded over each axis, same order; all False where neither its edges nor the
+        height map gave one.
     upper_mask, lower_mask, garment_mask : (H, W) bool
         The flaps' union; the garment minus it; the garment.
     upper_prob : (H, W) float32
         Probability that a pixel lies on a flap: for "graph", the axis hypotheses' flaps weighted by
         their posterior; for "dfs", the upper mask as 0/1.
     polygons : list of (V, 2) float
-        Each flap's polygon (pixels); empty where its search failed.
+        Each flap's polygon (pixels): the axis and its chain of edges, or the outline of the
+        height map's flap; empty where there is none.
     edges : (N, 2, 2) float
         The oriented edge segments (higher side on the left of p → q).
     labels : tuple of str
@@ -75,7 +77,10 @@ class Analysis:
         For "graph": hypotheses, their posteriors, treewidth and the inference path.
     flap_sources : tuple of str
         How each flap's polygon was closed: "map" (the graph's MAP upper edges), "marginals"
-        (its likely upper edges), "dfs" (the depth-first search), or "none" (not closed).
+        (its likely upper edges), "dfs" (the depth-first search), "height" (no chain of edges
+        closed it: the double layer attached to the axis in the height map,
+        :func:`foldsense.layers.double_layer_flap`; for "dfs" the edges along its rim are then
+        labelled upper), or "none".
     """
 
     axes: list
@@ -229,8 +234,23 @@ def analyze(
             flap_sources.append(source if chain.found else "none")
         labels = graph_result.labels.astype(np.uint8)
         marginals = graph_result.marginals
-    polygons = [flap_polygon(c.axis_segment, c.chain, edges.segments) for c in chains]
-    layers = [readonly(polygon_mask(p, frame.shape, frame.garment_mask)) for p in polygons]
+    polygons, layers = [], []
+    for k, c in enumerate(chains):
+        if c.found:
+            polygon = flap_polygon(c.axis_segment, c.chain, edges.segments)
+            layer = polygon_mask(polygon, frame.shape, frame.garment_mask)
+        else:
+            # no chain of edges closes the flap: the double layer attached to the axis
+            layer = double_layer_flap(frame.height, frame.garment_mask, c.axis_segment)
+            polygon = mask_polygon(layer)
+            if layer.any():
+                flap_sources[k] = "height"
+                if method == "dfs":  # the graph's labels stay its MAP
+                    along = sorted(set(edges_along(layer, edges.segments)) - set(c.axis_edges) - set(np.flatnonzero(labels == int(Label.AXIS))))
+                    labels[along] = int(Label.UPPER)
+                    marginals[along] = np.eye(len(LABEL_NAMES))[int(Label.UPPER)]
+        polygons.append(polygon)
+        layers.append(readonly(layer))
     upper_mask = np.zeros(frame.shape, bool)
     for layer in layers:
         upper_mask |= layer

@@ -11,10 +11,11 @@ from __future__ import annotations
 
 import cv2
 import numpy as np
+from scipy import ndimage
 
 from .types import Label
 
-__all__ = ["flap_polygon", "polygon_mask", "edge_labels", "lower_layer"]
+__all__ = ["double_layer_flap", "edges_along", "flap_polygon", "mask_polygon", "polygon_mask", "edge_labels", "lower_layer"]
 
 
 def flap_polygon(axis_segment: np.ndarray, chain: tuple, segments: np.ndarray) -> np.ndarray:
@@ -55,3 +56,97 @@ def lower_layer(garment_mask: np.ndarray, layers: list) -> np.ndarray:
     for layer in layers:
         lower &= ~layer
     return lower
+
+
+def double_layer_flap(
+    height: np.ndarray,
+    garment_mask: np.ndarray,
+    axis_segment: np.ndarray,
+    *,
+    smoothing_px: float = 3.0,
+    band_px: tuple[float, float] = (4.0, 10.0),
+    min_band_share: float = 0.2,
+) -> np.ndarray:
+    """The flap of one axis read from the height map: the double layer attached to the axis.
+
+    Along its axis a flap always lies on the lower layer, so the cloth just inside the axis is
+    two layers high (height h₂); wherever the flap covers the lower layer the height stays
+    near h₂, where the lower layer lies bare it is about h₂ / 2. The flap is taken as the
+    region of the (lightly smoothed) height above ¾ h₂ that is connected to the axis, on the
+    axis's inner side of its line (a flap is a reflection across that line), holes filled. It
+    misses the parts of a flap that reach past the lower layer onto the table (one layer high
+    there): this is the fallback where the edges close no flap, not a replacement for them.
+
+    Parameters
+    ----------
+    height : (H, W) float array
+        Height above the table (metres), NaN where unknown.
+    garment_mask : (H, W) bool
+    axis_segment : (2, 2) float
+        The axis from p to q (pixels, x = column).
+    smoothing_px : float
+        Gaussian sigma of the smoothing (pixels).
+    band_px : (float, float)
+        The band inside the axis where h₂ is measured: from, to (pixels from the axis line).
+    min_band_share : float
+        A region counts as attached when it holds at least this share of the band's pixels.
+
+    Returns
+    -------
+    (H, W) bool
+        Empty when the garment shows no band inside the axis.
+    """
+    garment = np.asarray(garment_mask, bool)
+    h = cv2.GaussianBlur(np.nan_to_num(np.asarray(height, np.float32)), (0, 0), smoothing_px)
+    p, q = np.asarray(axis_segment, float)
+    d = q - p
+    length = float(np.hypot(*d))
+    empty = np.zeros(garment.shape, bool)
+    if length < 1.0:
+        return empty
+    yy, xx = np.mgrid[0 : garment.shape[0], 0 : garment.shape[1]]
+    rel_x, rel_y = xx - p[0], yy - p[1]
+    along = (rel_x * d[0] + rel_y * d[1]) / length**2
+    across = (rel_y * d[0] - rel_x * d[1]) / length  # signed distance from the axis line (pixels)
+    middle = (along > 0.15) & (along < 0.85)
+    near = middle & (np.abs(across) < band_px[1])
+    # the garment's side of the axis (the axis lies on the outline, so one side is table)
+    side = 1.0 if garment[near & (across > 0)].sum() >= garment[near & (across < 0)].sum() else -1.0
+    inner = side * across
+    band = middle & (inner > band_px[0]) & (inner < band_px[1]) & garment
+    if band.sum() < 10:
+        return empty
+    h2 = float(np.median(h[band]))
+    if h2 <= 0:
+        return empty
+    double = garment & (inner > 0) & (h > 0.75 * h2)
+    regions, _ = ndimage.label(double)
+    counts = np.bincount(regions[band & double], minlength=regions.max() + 1)
+    counts[0] = 0
+    attached = np.flatnonzero(counts >= min_band_share * band.sum())
+    if attached.size == 0:
+        return empty
+    return ndimage.binary_fill_holes(np.isin(regions, attached)) & garment
+
+
+def mask_polygon(mask: np.ndarray, tolerance_px: float = 1.5) -> np.ndarray:
+    """The outer outline (V, 2) of a mask's largest region (pixels), simplified; (0, 2) if empty."""
+    contours, _ = cv2.findContours(np.asarray(mask, np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+    if not contours:
+        return np.zeros((0, 2))
+    outline = cv2.approxPolyDP(max(contours, key=cv2.contourArea), tolerance_px, True)
+    return outline[:, 0, :].astype(float)
+
+
+def edges_along(mask: np.ndarray, segments: np.ndarray, tol_px: float = 3.0) -> tuple:
+    """Indices of the edges whose ends and middle all lie within ``tol_px`` of the mask's rim."""
+    mask = np.asarray(mask, bool)
+    if not mask.any() or len(segments) == 0:
+        return ()
+    rim = mask & ~cv2.erode(mask.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
+    dist = cv2.distanceTransform((~rim).astype(np.uint8), cv2.DIST_L2, 3)
+    seg = np.asarray(segments, float)
+    pts = np.stack([seg[:, 0], seg.mean(axis=1), seg[:, 1]], axis=1)  # (N, 3, 2)
+    cols = np.clip(np.round(pts[..., 0]).astype(int), 0, mask.shape[1] - 1)
+    rows = np.clip(np.round(pts[..., 1]).astype(int), 0, mask.shape[0] - 1)
+    return tuple(int(i) for i in np.flatnonzero((dist[rows, cols] <= tol_px).all(axis=1)))

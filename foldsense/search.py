@@ -16,9 +16,11 @@ The search is the tuple ⟨E, A, T⟩ of the paper:
   actions are tried best first;
 * **search**: depth first. A path that cannot be extended (a dead end) or whose polygon with the
   axis intersects itself is refuted, and the search returns to the last branch and takes its next
-  action, never the refuted edge again on that branch. Two additions to the paper: a closed
-  polygon covering (almost) the whole garment is refuted too, and when the named start leads
-  nowhere the other edges leaving the axis's end are tried.
+  action, never the refuted edge again on that branch. Three additions to the paper: a closed
+  polygon covering (almost) the whole garment is refuted too; when the named start leads
+  nowhere the other edges leaving the axis's end are tried; and the search goes on after the
+  first closed chain, keeping the best of the first few by :func:`chain_score` (the most
+  probable transitions with the smallest gaps) rather than the first found.
 
 The found chain plus the axis closes the flap's polygon (:mod:`foldsense.layers`).
 """
@@ -34,7 +36,7 @@ from .dictionary import JunctionBeliefs, same_layer_positions
 from .edges import Edges
 from .junctions import Junctions, end_to_start_gaps
 
-__all__ = ["FlapChain", "SearchParams", "layer_affinity", "search_upper_layer", "upper_layer_ends"]
+__all__ = ["FlapChain", "SearchParams", "chain_score", "layer_affinity", "search_upper_layer", "upper_layer_ends"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -63,6 +65,15 @@ class SearchParams:
         A closed chain whose polygon covers more than this fraction of the garment is refuted:
         something of the lower layer stays visible (it is the walk around the whole outline that
         a wrong start at an L corner makes).
+    closures : int
+        Closed chains to collect before choosing (1: the first found, as in the paper). With
+        more, the search goes on after a closure and keeps the chain of best
+        :func:`chain_score` (on 58 one-fold training scenes, 10 gave 29 right flaps where 1 gave 26).
+    gap_weight : float
+        Weight of the chain's summed gaps (over ``max_dx``) in :func:`chain_score`.
+    open_close_frac : float
+        ``close_frac`` where the axis's start has no goal edge (an open end at a gap in the
+        detected outline).
     """
 
     max_edges: int = 40
@@ -72,6 +83,9 @@ class SearchParams:
     bridge_options: int = 3
     start_frac: float = 0.1
     max_flap_fraction: float = 0.95
+    closures: int = 10
+    gap_weight: float = 8.0
+    open_close_frac: float = 0.12
 
 
 @dataclass(frozen=True, slots=True)
@@ -215,6 +229,9 @@ def search_upper_layer(
     p_axis, q_axis = segment[0], segment[1]
     close = params.close_frac * edges.max_dx
 
+    if goal < 0:
+        close = params.open_close_frac * edges.max_dx
+
     def closes(i: int) -> bool:
         return i == goal or float(np.hypot(*(seg[i, 1] - p_axis))) < close
 
@@ -245,6 +262,7 @@ def search_upper_layer(
         return area <= max_area
 
     expansions = 0
+    found: list[tuple[float, tuple]] = []
     for s in first:
         # stack of (path, points, remaining options at the last edge)
         path = [s]
@@ -253,9 +271,12 @@ def search_upper_layer(
             continue
         stack = [ranked(s, set(path))]
         expansions += 1
-        while path and expansions < params.max_expansions:
+        while path and expansions < params.max_expansions and len(found) < params.closures:
             if closes(path[-1]) and acceptable(points):
-                return FlapChain(axis_edges, segment, tuple(path), expansions)
+                found.append((chain_score(tuple(path), segment, seg, affinity, edges.max_dx, params.gap_weight), tuple(path)))
+                if len(found) >= params.closures:
+                    break
+                stack[-1] = []  # collected: look for other chains
             if closes(path[-1]) and path[-1] == goal:
                 stack[-1] = []  # the goal closes a polygon the flap cannot be: refute it
             if len(path) >= params.max_edges or not stack[-1]:
@@ -271,4 +292,19 @@ def search_upper_layer(
             path.append(j)
             points.extend(new)
             stack.append(ranked(j, set(path)))
+        if found:
+            break  # chains from the named start (or the nearest other start) are preferred
+    if found:
+        return FlapChain(axis_edges, segment, max(found, key=lambda f: f[0])[1], expansions)
     return FlapChain(axis_edges, segment, (), expansions)
+
+
+def chain_score(chain: tuple, axis_segment: np.ndarray, segments: np.ndarray, affinity: dict, max_dx: float,
+                gap_weight: float) -> float:
+    """Log-score of a closed flap chain: its transitions' summed log same-layer probability
+    (0.5 where no triad holds the pair) minus ``gap_weight`` × its summed gaps over ``max_dx``
+    (from the axis's end q to the first edge, between edges, from the last edge to p)."""
+    ends = np.vstack([axis_segment[1], segments[list(chain)].reshape(-1, 2), axis_segment[0]])
+    gaps = np.hypot(*(ends[1::2] - ends[0::2]).T).sum()  # q → first start, each end → next start, last end → p
+    log_p = sum(np.log(max(affinity.get((min(i, j), max(i, j)), 0.5), 1e-6)) for i, j in zip(chain[:-1], chain[1:]))
+    return float(log_p - gap_weight * gaps / max(max_dx, 1e-9))

@@ -1,15 +1,17 @@
-"""Stage 6–7: the depth-first upper-layer search on constructed graphs, and flap polygons to masks."""
+"""Stage 6–7: the depth-first upper-layer search on constructed graphs, flap polygons to masks, and
+the flap read from the height map."""
 
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from foldsense.axis import CORNER_TYPES, Axes, AxisCandidates, CornerReading
 from foldsense.dictionary import N_LABELS, JunctionBeliefs, same_layer_positions
 from foldsense.edges import Edges
 from foldsense.junctions import FEATURE_NAMES, Junctions
-from foldsense.layers import edge_labels, flap_polygon, lower_layer, polygon_mask
-from foldsense.search import search_upper_layer
+from foldsense.layers import double_layer_flap, edge_labels, edges_along, flap_polygon, lower_layer, mask_polygon, polygon_mask
+from foldsense.search import SearchParams, chain_score, layer_affinity, search_upper_layer
 from foldsense.types import Label
 
 # the axis p = (0, 100) → q = (100, 100); its left as displayed (y down) is up: the flap is
@@ -95,3 +97,73 @@ def test_polygon_closure_to_masks():
     labels = edge_labels(4, edges.outline, [chain.axis_edges], [chain.chain])
     assert labels.tolist() == [Label.AXIS, Label.UPPER, Label.UPPER, Label.UPPER]
     assert flap_polygon(chain.axis_segment, (), edges.segments).shape == (0, 2)
+
+
+def test_with_several_closures_the_best_scoring_chain_wins_over_the_first_found():
+    # edge 4 runs 10 px above the flap's top edge 2, leaving 10 px gaps at both ends; the
+    # dictionary slightly prefers it after edge 1 (0.6 against 0.4), so it is found first
+    detour = [[(100.0, 30.0), (0.0, 30.0)]]
+    edges, junctions, _, axes = _setup(detour, extra_pairs=[[1, 4], [4, 3]], triads=[[1, 4, 2]], triad_labels=[0])
+    proba = np.zeros((1, N_LABELS))
+    proba[0, _label_joining(0, 1)] = 0.6  # edges 1 and 4 share a layer
+    proba[0, _label_joining(0, 2)] = 0.4  # edges 1 and 2 share a layer
+    beliefs = JunctionBeliefs(proba, np.array([_label_joining(0, 1)]))
+    first = search_upper_layer(edges, junctions, beliefs, axes, params=SearchParams(closures=1))
+    best = search_upper_layer(edges, junctions, beliefs, axes, params=SearchParams(closures=10))
+    assert first.chain == (1, 4, 3)
+    assert best.chain == (1, 2, 3)
+    affinity = layer_affinity(junctions, beliefs)
+    scores = [chain_score(c, best.axis_segment, edges.segments, affinity, edges.max_dx, 8.0) for c in ((1, 4, 3), (1, 2, 3))]
+    assert scores[0] == pytest.approx(np.log(0.6) + np.log(0.5) - 8.0 * 20.0 / 200.0)
+    assert scores[1] == pytest.approx(np.log(0.4) + np.log(0.5))
+
+
+def _folded_rectangle(rng, thickness=0.004, noise=0.0005):
+    """A 160 × 100 px garment one layer high, its left half's lower 60 rows doubled (the flap
+    folded over the bottom axis y = 120, x 20 → 100), and a doubled pocket not touching it."""
+    height = rng.normal(0.0, noise, (160, 220)).astype(np.float32)
+    garment = np.zeros(height.shape, bool)
+    garment[20:121, 20:181] = True
+    height[garment] += thickness
+    flap = np.zeros_like(garment)
+    flap[60:121, 20:101] = True
+    height[flap] += thickness
+    height[30:51, 140:171] += thickness  # the pocket
+    return height, garment, flap
+
+
+def test_the_double_layer_attached_to_the_axis_is_the_flap():
+    height, garment, flap = _folded_rectangle(np.random.default_rng(3))
+    found = double_layer_flap(height, garment, np.array([[20.0, 120.0], [100.0, 120.0]]))
+    iou = (found & flap).sum() / (found | flap).sum()
+    assert iou > 0.93
+    assert not found[30:51, 140:171].any()  # the pocket is double too, but not attached
+    # the axis's direction does not matter, nor do missing readings
+    height[70:75, 50:55] = np.nan
+    again = double_layer_flap(height, garment, np.array([[100.0, 120.0], [20.0, 120.0]]))
+    assert (again & flap).sum() / (again | flap).sum() > 0.93
+    polygon = mask_polygon(found)
+    assert polygon.shape[1] == 2 and 4 <= len(polygon) <= 12
+    assert abs(polygon[:, 0].min() - 20) <= 2 and abs(polygon[:, 1].min() - 60) <= 3
+
+
+def test_no_double_layer_gives_an_empty_flap():
+    rng = np.random.default_rng(4)
+    height = rng.normal(0.0, 0.0005, (160, 220)).astype(np.float32)
+    garment = np.zeros(height.shape, bool)
+    garment[20:121, 20:181] = True
+    height[garment] += 0.004  # one layer everywhere: the band inside the axis is the garment itself
+    found = double_layer_flap(height, garment, np.array([[20.0, 120.0], [100.0, 120.0]]))
+    # the band is one layer high, so the whole (one-layer) garment on the axis's side is "double":
+    # the height alone cannot tell; the pipeline only asks it where the edges closed no flap
+    assert found.sum() >= 0.9 * garment.sum()
+    away = double_layer_flap(height, garment, np.array([[20.0, 150.0], [100.0, 150.0]]))  # no garment by the axis
+    assert not away.any() and mask_polygon(away).shape == (0, 2)
+
+
+def test_edges_along_a_mask_rim():
+    mask = np.zeros((100, 100), bool)
+    mask[20:61, 20:61] = True
+    segments = np.array([[[20, 20], [60, 20]], [[60, 60], [60, 20]], [[30, 40], [50, 40]], [[20, 80], [60, 80]]], float)
+    assert edges_along(mask, segments) == (0, 1)
+    assert edges_along(np.zeros_like(mask), segments) == ()
