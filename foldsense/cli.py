@@ -89,6 +89,9 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate.add_argument("--method", default="dfs",
                           help="pipeline: methods, comma-separated: dfs, graph, graph:SPEC (default dfs)")
     evaluate.add_argument("--unknown-folds", action="store_true", help="pipeline: do not tell analyze the fold count")
+    evaluate.add_argument("--hard", action="store_true",
+                          help="pipeline: the hard scenes (thin fabric 1.5-3 mm, heavy wrinkles, x2 sensor noise, "
+                               "10%% missing pixels)")
 
     train = sub.add_parser("train", help="train the junction dictionary's two forests and the axis SVM from training seeds")
     train.add_argument("--what", choices=("all", "dictionary", "axis", "graph"), default="all",
@@ -151,10 +154,12 @@ def main(argv: list[str] | None = None) -> int:
             from .evaluate import evaluate_depth, evaluate_junctions
 
             if args.stage == "pipeline":
-                from .evaluate import evaluate_methods, side_by_side_markdown
+                from .evaluate import evaluate_methods, hard_config, side_by_side_markdown
 
                 methods = tuple(m.strip() for m in args.method.split(",") if m.strip())
-                reports = evaluate_methods(args.n, methods=methods, n_folds=args.folds, unknown_folds=args.unknown_folds)
+                config = hard_config(args.folds) if args.hard else None
+                reports = evaluate_methods(args.n, methods=methods, n_folds=args.folds, unknown_folds=args.unknown_folds,
+                                           config=config)
                 for report in reports.values():
                     print(report.markdown())
                     print()

@@ -29,6 +29,7 @@ __all__ = [
     "PipelineReport",
     "evaluate_pipeline",
     "evaluate_methods",
+    "hard_config",
     "side_by_side_markdown",
 ]
 
@@ -311,6 +312,17 @@ class PipelineReport:
                       f"| {self.method} | {r['upper_at_least_one']:.1%} | {r['upper_all']:.1%} | {r['upper_given_axis']:.1%} |",
                       "| paper | 90% | 80% | – |"]
         return "\n".join(lines)
+
+
+def hard_config(n_folds: int = 1) -> SceneConfig:
+    """The "hard" scenes: thin fabric (1.5–3 mm a layer), heavy wrinkles (3× the default), twice
+    the default sensor's noise and artefacts, and 10 % of the pixels missing in blobs."""
+    from dataclasses import replace
+
+    from .synth import SensorModel
+
+    sensor = replace(SensorModel().scaled(2.0), missing_fraction=0.10)
+    return SceneConfig(n_folds=n_folds, thickness_range=(0.0015, 0.003), wrinkles=3.0, sensor=sensor)
 
 
 def evaluate_pipeline(

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -150,3 +151,18 @@ def test_methods_side_by_side_on_the_same_scenes():
         assert "Table 3" in report.markdown()
     table = side_by_side_markdown(reports)
     assert "| dfs |" in table and "| graph:no_triads |" in table and "| paper |" in table
+
+
+def test_the_hard_scenes_are_thin_wrinkled_noisy_and_holed():
+    from foldsense.evaluate import hard_config
+    from foldsense.synth import SceneConfig
+
+    hard, default = hard_config(2), SceneConfig(n_folds=2)
+    assert hard.n_folds == 2 and hard.thickness_range == (0.0015, 0.003) and hard.wrinkles == 3 * default.wrinkles
+    assert hard.sensor.noise_sigma_m == pytest.approx(2 * default.sensor.noise_sigma_m)
+    assert hard.sensor.missing_fraction == pytest.approx(0.10)
+    scene = make_scene(1_000_000, hard)
+    assert 0.0015 <= scene.thickness_m <= 0.003
+    clean = make_scene(1_000_000, replace(hard, sensor=replace(hard.sensor, missing_fraction=0.0)))
+    extra = np.isnan(scene.depth).mean() - np.isnan(clean.depth).mean()
+    assert 0.07 < extra < 0.11  # 10 % of the pixels, less those already missing
