@@ -102,12 +102,16 @@ class FlapChain:
         The flap's edges from the axis's end back to its start; empty when the search failed.
     expansions : int
         Edges the search pushed.
+    alternatives : tuple of (float, tuple)
+        Every closed chain the search collected with its :func:`chain_score`, best first
+        (``chain`` is the first's).
     """
 
     axis_edges: tuple
     axis_segment: np.ndarray
     chain: tuple
     expansions: int
+    alternatives: tuple = ()
 
     @property
     def found(self) -> bool:
@@ -295,7 +299,8 @@ def search_upper_layer(
         if found:
             break  # chains from the named start (or the nearest other start) are preferred
     if found:
-        return FlapChain(axis_edges, segment, max(found, key=lambda f: f[0])[1], expansions)
+        ranked_chains = tuple(sorted(found, key=lambda f: -f[0]))
+        return FlapChain(axis_edges, segment, ranked_chains[0][1], expansions, ranked_chains)
     return FlapChain(axis_edges, segment, (), expansions)
 
 

@@ -54,6 +54,20 @@ def test_every_edge_between_two_l_corners_is_a_candidate():
     np.testing.assert_allclose(cand.features[k, AXIS_FEATURE_NAMES.index("L_a")], 1.0)  # 100 px over max_dx 100
 
 
+def test_the_outline_beyond_a_candidates_line():
+    # an L-shaped outline A → D → C → E → F → G → A: the garment lies on one side of each outer
+    # edge's line, but reaches 40 px beyond the line of the inner edge E → F
+    e, f, g = (100, 30), (160, 30), (160, 0)
+    segs = [[A, D], [D, C], [C, e], [e, f], [f, g], [g, A]]
+    corners = [[0, 1], [1, 2], [2, 3], [3, 4], [4, 5], [5, 0]]
+    cand = axis_candidates(_edges(segs, [True] * 6), _junctions(corners), _beliefs([]))
+    beyond = cand.features[:, AXIS_FEATURE_NAMES.index("B_r")]
+    by_run = dict(zip(cand.edges, beyond, strict=True))
+    assert by_run[(0,)] == 0 and by_run[(1,)] == 0 and by_run[(5,)] == 0
+    # the line y = 30 of E → F: the garment's side is above (y < 30), A → D and D → C reach below
+    assert 0.15 < by_run[(3,)] < 0.6
+
+
 def test_a_straight_corner_is_passed_and_may_end_a_run():
     # the edge D → C broken in two collinear pieces at M
     m = (50, 60)
