@@ -11,7 +11,7 @@ layer all along its axis, so the double layer attached to the axis is (most of) 
 (:func:`double_layer_flap`). Of the closed chains and that region, the flap kept is the one whose
 rim inside the garment best follows a one-layer step down (:func:`choose_flap`) — the physical
 signature of a flap's free edge lying over the lower layer. On training scenes (seeds
-200,000–200,059 and 200,200–200,279, one fold) this took the right flaps from 50 to 57 of 140 scenes.
+200,000–200,059 and 200,200–200,279, one fold) this took the right flaps from 50 to 57 of 141.
 """
 
 from __future__ import annotations
