@@ -8,7 +8,7 @@ and returns an :class:`Analysis`.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -20,7 +20,7 @@ from .edges import EdgeParams, Edges, detect_edges
 from .errors import MethodError
 from .graph import GraphResult, infer_labels
 from .junctions import JunctionParams, Junctions, find_junctions
-from .layers import choose_flap, double_layer_flap, edge_labels, edges_along, flap_polygon, lower_layer, mask_polygon, polygon_mask
+from .layers import double_layer_flap, edge_labels, edges_along, flap_polygon, lower_layer, mask_polygon, polygon_mask
 from .search import SearchParams, layer_affinity, search_upper_layer
 from .types import KINECT, DepthFrame, Intrinsics, Label, readonly
 
@@ -77,11 +77,10 @@ class Analysis:
         For "graph": hypotheses, their posteriors, treewidth and the inference path.
     flap_sources : tuple of str
         How each flap's polygon was closed: "map" (the graph's MAP upper edges), "marginals"
-        (its likely upper edges), "dfs" (the depth-first search), "height" (the double layer
-        attached to the axis in the height map, :func:`foldsense.layers.double_layer_flap`,
-        chosen where no chain closed or where its rim follows the height map's one-layer steps
-        better than every closed chain's, :func:`foldsense.layers.choose_flap`; for "dfs" the
-        edges along its rim are then labelled upper), or "none".
+        (its likely upper edges), "dfs" (the depth-first search), "height" (no chain of edges
+        closed it: the double layer attached to the axis in the height map,
+        :func:`foldsense.layers.double_layer_flap`; for "dfs" the edges along its rim are then
+        labelled upper), or "none".
     """
 
     axes: list
@@ -212,6 +211,9 @@ def analyze(
         chains = [search_upper_layer(edges, junctions, beliefs, axes, k, search_params, affinity, area)
                   for k in range(len(axes))]
         flap_sources = ["dfs" if c.found else "none" for c in chains]
+        labels = edge_labels(len(edges), edges.outline, [c.axis_edges for c in chains], [c.chain for c in chains])
+        marginals = np.zeros((len(edges), len(LABEL_NAMES)))
+        marginals[np.arange(len(edges)), labels] = 1.0
         tick("search")
     else:
         graph_result = infer_labels(edges, junctions, beliefs, Axes(np.zeros(0, np.int64), axes.probability, candidates),
@@ -232,11 +234,23 @@ def analyze(
             flap_sources.append(source if chain.found else "none")
         labels = graph_result.labels.astype(np.uint8)
         marginals = graph_result.marginals
-    chains, polygons, layers, flap_sources, rims = _close_flaps(frame, edges, chains, flap_sources)
-    if method == "dfs":
-        labels = edge_labels(len(edges), edges.outline, [c.axis_edges for c in chains], [c.chain for c in chains] + rims)
-        marginals = np.zeros((len(edges), len(LABEL_NAMES)))
-        marginals[np.arange(len(edges)), labels] = 1.0
+    polygons, layers = [], []
+    for k, c in enumerate(chains):
+        if c.found:
+            polygon = flap_polygon(c.axis_segment, c.chain, edges.segments)
+            layer = polygon_mask(polygon, frame.shape, frame.garment_mask)
+        else:
+            # no chain of edges closes the flap: the double layer attached to the axis
+            layer = double_layer_flap(frame.height, frame.garment_mask, c.axis_segment)
+            polygon = mask_polygon(layer)
+            if layer.any():
+                flap_sources[k] = "height"
+                if method == "dfs":  # the graph's labels stay its MAP
+                    along = sorted(set(edges_along(layer, edges.segments)) - set(c.axis_edges) - set(np.flatnonzero(labels == int(Label.AXIS))))
+                    labels[along] = int(Label.UPPER)
+                    marginals[along] = np.eye(len(LABEL_NAMES))[int(Label.UPPER)]
+        polygons.append(polygon)
+        layers.append(readonly(layer))
     upper_mask = np.zeros(frame.shape, bool)
     for layer in layers:
         upper_mask |= layer
@@ -269,56 +283,6 @@ def analyze(
         graph_result=graph_result,
         flap_sources=tuple(flap_sources),
     )
-
-
-def _close_flaps(frame, edges, chains, sources):
-    """Each axis's flap: the closed chain of edges or the height map's double layer whose rim best
-    follows the one-layer steps of the height map (:func:`foldsense.layers.choose_flap`).
-
-    Candidates, in order of preference: the search's closed chains, best scored first, then the
-    double layer attached to the axis. Returns the chains (with the chosen one as ``chain``, or
-    none where the height map's flap won), polygons, masks, sources and, per height-map flap,
-    the edges along its rim (labelled upper for "dfs").
-    """
-    options, shapes, masks, doubles = [], [], [], []
-    for c in chains:
-        chains_k = [chain for _, chain in c.alternatives] or ([c.chain] if c.found else [])
-        shapes_k = [flap_polygon(c.axis_segment, chain, edges.segments) for chain in chains_k]
-        masks_k = [polygon_mask(polygon, frame.shape, frame.garment_mask) for polygon in shapes_k]
-        double = double_layer_flap(frame.height, frame.garment_mask, c.axis_segment)
-        if double.any():
-            masks_k.append(double)
-        options.append(chains_k)
-        shapes.append(shapes_k)
-        masks.append(masks_k)
-        doubles.append(double)
-    # with several axes, each one's choice leaves out the others' first candidates: a flap's rim
-    # where it meets another flap is no step
-    first = [m[0] if m else np.zeros(frame.shape, bool) for m in masks]
-    out_chains, polygons, layers, out_sources, rims = [], [], [], [], []
-    for k, (c, source) in enumerate(zip(chains, sources, strict=True)):
-        others = np.zeros(frame.shape, bool)
-        for j, m in enumerate(first):
-            if j != k:
-                others |= m
-        pick = choose_flap(masks[k], frame.garment_mask, frame.height, c.axis_segment, exclude=others)
-        if pick < 0:
-            out_chains.append(c)
-            polygons.append(np.zeros((0, 2)))
-            layers.append(readonly(np.zeros(frame.shape, bool)))
-            out_sources.append("none")
-        elif pick < len(options[k]):
-            out_chains.append(replace(c, chain=options[k][pick]))
-            polygons.append(shapes[k][pick])
-            layers.append(readonly(masks[k][pick]))
-            out_sources.append(source)
-        else:
-            out_chains.append(replace(c, chain=()))
-            polygons.append(mask_polygon(doubles[k]))
-            layers.append(readonly(doubles[k]))
-            out_sources.append("height")
-            rims.append(tuple(set(edges_along(doubles[k], edges.segments)) - set(c.axis_edges)))
-    return out_chains, polygons, layers, out_sources, rims
 
 
 def _upper_probability(frame, edges, junctions, beliefs, candidates, graph_result, search_params, affinity, area) -> np.ndarray:

@@ -10,18 +10,7 @@ from foldsense.axis import CORNER_TYPES, Axes, AxisCandidates, CornerReading
 from foldsense.dictionary import N_LABELS, JunctionBeliefs, same_layer_positions
 from foldsense.edges import Edges
 from foldsense.junctions import FEATURE_NAMES, Junctions
-from foldsense.layers import (
-    choose_flap,
-    double_layer_flap,
-    edge_labels,
-    edges_along,
-    flap_polygon,
-    lower_layer,
-    mask_polygon,
-    polygon_mask,
-    rim_step_consistency,
-    two_layer_height,
-)
+from foldsense.layers import double_layer_flap, edge_labels, edges_along, flap_polygon, lower_layer, mask_polygon, polygon_mask
 from foldsense.search import SearchParams, chain_score, layer_affinity, search_upper_layer
 from foldsense.types import Label
 
@@ -178,25 +167,3 @@ def test_edges_along_a_mask_rim():
     segments = np.array([[[20, 20], [60, 20]], [[60, 60], [60, 20]], [[30, 40], [50, 40]], [[20, 80], [60, 80]]], float)
     assert edges_along(mask, segments) == (0, 1)
     assert edges_along(np.zeros_like(mask), segments) == ()
-
-
-def test_the_rim_of_the_true_flap_follows_a_one_layer_step():
-    height, garment, flap = _folded_rectangle(np.random.default_rng(5))
-    axis = np.array([[20.0, 120.0], [100.0, 120.0]])
-    h2, inner = two_layer_height(height, garment, axis)
-    assert h2 == pytest.approx(0.008, abs=0.001)  # two 4 mm layers
-    assert inner[100, 50] > 0 > inner[130, 50]  # the garment's side of the axis is positive
-    wrong = np.zeros_like(flap)
-    wrong[90:121, 20:141] = True  # too flat and too wide: its rim runs through level cloth
-    share_true, n_true = rim_step_consistency(flap, garment, height, axis, h2 / 2)
-    share_wrong, _ = rim_step_consistency(wrong, garment, height, axis, h2 / 2)
-    assert share_true > 0.95 and n_true > 100
-    assert share_wrong < 0.3
-    assert choose_flap([wrong, flap], garment, height, axis) == 1
-    assert choose_flap([flap, wrong], garment, height, axis) == 0
-    assert choose_flap([], garment, height, axis) == -1
-    # pixels of another flap count on neither side: the true flap's rim by them gives no evidence
-    other = np.zeros_like(flap)
-    other[60:121, 101:181] = True
-    _, n_excluded = rim_step_consistency(flap, garment, height, axis, h2 / 2, exclude=other)
-    assert n_excluded < n_true
