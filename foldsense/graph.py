@@ -103,7 +103,8 @@ class GraphSpec:
     floor : float
         Smallest probability any learned table entry keeps (so no evidence is ever certain).
     hypotheses : int
-        Axis candidates (most probable first) the hypotheses are drawn from.
+        Axis candidates the hypotheses are drawn from: the most probable, each sharing no edge with a
+        more probable one.
     evidence_temperature : float
         β in P(h | image) ∝ prior(h) · Z_h^β: how much the rest of the graph's fit moves the
         choice of axes away from the axis SVM's (0: not at all).
@@ -129,7 +130,7 @@ class GraphSpec:
     closure_violation: float = 0.05
     floor: float = 1e-3
     hypotheses: int = 4
-    evidence_temperature: float = 0.1
+    evidence_temperature: float = 0.05
     count_prior: tuple = (0.34, 0.33, 0.33)
     prune_noise: float = 0.97
     bridge_frac: float = 0.15
@@ -593,10 +594,24 @@ class GraphResult:
 
 
 def _hypotheses(axes: Axes, n_folds: int | None, spec: GraphSpec) -> tuple[list, np.ndarray]:
-    """Candidate sets to condition on, and the log prior of each."""
+    """Candidate sets to condition on, and the log prior of each.
+
+    The pool is the ``spec.hypotheses`` most probable candidates that share no edge with a more
+    probable one: overlapping candidates are variants of one axis (runs ending at different
+    corners of the same outline), which cannot be chosen together, so a pool of them would leave
+    no second axis to combine with.
+    """
     cand = axes.candidates
     p = np.clip(axes.probability, 1e-4, 1 - 1e-4)
-    top = [int(i) for i in np.argsort(-p, kind="stable")[: spec.hypotheses]]
+    top, used = [], set()
+    for i in np.argsort(-p, kind="stable"):
+        run = set(cand.edges[int(i)])
+        if run & used:
+            continue
+        top.append(int(i))
+        used |= run
+        if len(top) >= spec.hypotheses:
+            break
     sizes = [n_folds] if (n_folds is not None and spec.has("axis_count")) else [0, 1, 2]
     sets, logp = [], []
     for k in sizes:
