@@ -120,6 +120,9 @@ class GraphSpec:
         ``max_live`` edges are fixed to noise, then continuity is dropped.
     max_live : int
         Edges kept by the fallback's pruning step.
+    prior_gap : float
+        Hypotheses whose log prior lies more than this below the best one's are not solved (with
+        β = 0.05 no hypothesis more than 0.2 below won on training seeds 300,001–300,119).
     """
 
     name: str = "full"
@@ -136,6 +139,7 @@ class GraphSpec:
     bridge_frac: float = 0.15
     max_treewidth: int = 5
     max_live: int = 48
+    prior_gap: float = 6.0
 
     def __post_init__(self) -> None:
         unknown = set(self.families) - set(FACTOR_FAMILIES)
@@ -451,7 +455,31 @@ def build_hypothesis_graph(
                 links = [j for j in links if j != e][:3]
                 table = _closure_table(len(links), spec.closure_violation)
                 factors.append(_Factor((e, *links), table, "closure"))
-    return factors
+    return _condition_on_axis(factors, axis_edges)
+
+
+def _condition_on_axis(factors: list, axis_edges: set) -> list:
+    """Every factor but the unaries sliced at label axis for the clamped axis edges.
+
+    Exact — the clamp's unary is one-hot, so every sum and maximum over those edges has one term,
+    and the tables are not rescaled, so log Z is unchanged — and it takes the axis's edges out of
+    the cliques: the elimination stays narrow along the axis. A factor left with no edge is a
+    constant, kept as a unary ``[c, 0, 0, 0]`` on one of its axis edges.
+    """
+    if not axis_edges:
+        return factors
+    out = []
+    for f in factors:
+        if len(f.keys) == 1 or not any(e in axis_edges for e in f.keys):
+            out.append(f)
+            continue
+        table = f.table[tuple(A if e in axis_edges else slice(None) for e in f.keys)]
+        keys = tuple(e for e in f.keys if e not in axis_edges)
+        if keys:
+            out.append(_Factor(keys, np.ascontiguousarray(table), f.family))
+        else:
+            out.append(_Factor((f.keys[0],), np.array([float(table), 0.0, 0.0, 0.0]), f.family))
+    return out
 
 
 def _validate(factors: list, n_edges: int) -> None:
@@ -496,53 +524,88 @@ def _treewidth(factors: list, n_edges: int) -> tuple[int, list]:
     return width, order
 
 
-def _gtsam_graph(factors: list, n_edges: int, order: list):
+def _split_isolated(factors: list, n_edges: int) -> tuple[np.ndarray, list]:
+    """The product of the unaries of every edge in no other factor, (N, 4) (NaN rows for the
+    others), and the factors gtsam has to eliminate."""
+    coupled = np.zeros(n_edges, bool)
+    for f in factors:
+        if len(f.keys) > 1:
+            coupled[list(f.keys)] = True
+    alone = np.full((n_edges, 4), np.nan)
+    alone[~coupled] = 1.0
+    rest = []
+    for f in factors:
+        if len(f.keys) == 1 and not coupled[f.keys[0]]:
+            alone[f.keys[0]] *= f.table
+        else:
+            rest.append(f)
+    return alone, rest
+
+
+def _gtsam_graph(factors: list, order: list):
     import gtsam
 
     graph = gtsam.DiscreteFactorGraph()
-    keys = [(e, 4) for e in range(n_edges)]
     for f in factors:
-        graph.add([keys[k] for k in f.keys], np.ascontiguousarray(f.table, float).ravel().tolist())
+        graph.add([(k, 4) for k in f.keys], np.ascontiguousarray(f.table, float).ravel().tolist())
+    used = {k for f in factors for k in f.keys}
     ordering = gtsam.Ordering()
     for k in order:
-        ordering.push_back(k)
+        if k in used:
+            ordering.push_back(k)
     return graph, ordering
 
 
-def _values(labels: np.ndarray):
+def _values(labels: np.ndarray, keys) -> "object":
     import gtsam
 
     v = gtsam.DiscreteValues()
-    for e, x in enumerate(labels):
-        v[e] = int(x)
+    for e in keys:
+        v[e] = int(labels[e])
     return v
 
 
 def _map_and_evidence(factors: list, n_edges: int, order: list) -> tuple[np.ndarray, float, float]:
-    """MAP labelling (max-product), its log score and log Z (sum-product), by exact elimination in gtsam."""
-    graph, ordering = _gtsam_graph(factors, n_edges, order)
-    mpe = graph.maxProduct(ordering).argmax()
-    labels = np.array([mpe[e] for e in range(n_edges)], np.int64)
+    """MAP labelling (max-product), its log score and log Z (sum-product), by exact elimination in gtsam.
+
+    Edges in no factor but their unary are solved in closed form; gtsam eliminates the rest.
+    """
+    alone, rest = _split_isolated(factors, n_edges)
+    labels = np.zeros(n_edges, np.int64)
+    isolated = np.flatnonzero(np.isfinite(alone[:, 0]))
+    labels[isolated] = np.argmax(alone[isolated], axis=1)
+    with np.errstate(divide="ignore"):
+        log_z = float(np.log(alone[isolated].sum(axis=1)).sum())
+    keys = sorted({k for f in rest for k in f.keys})
+    if rest:
+        graph, ordering = _gtsam_graph(rest, order)
+        mpe = graph.maxProduct(ordering).argmax()
+        for e in keys:
+            labels[e] = mpe[e]
     score = float(sum(np.log(max(float(f.table[tuple(labels[list(f.keys)])]), 1e-300)) for f in factors))
-    if not np.isfinite(score) or score < -600:
+    if not np.isfinite(score) or score < -600 or not np.isfinite(log_z):
         raise RuntimeError("the hypothesis is infeasible")
-    log_z = score - float(graph.sumProduct(ordering).logProbability(_values(labels)))
+    if rest:
+        rest_score = float(sum(np.log(max(float(f.table[tuple(labels[list(f.keys)])]), 1e-300)) for f in rest))
+        log_z += rest_score - float(graph.sumProduct(ordering).logProbability(_values(labels, keys)))
     return labels, score, log_z
 
 
 def _marginals(factors: list, n_edges: int, order: list) -> np.ndarray:
-    """(N, 4) per-edge marginals (sum-product on gtsam's Bayes tree)."""
+    """(N, 4) per-edge marginals (sum-product on gtsam's Bayes tree; edges alone in closed form)."""
     import gtsam
 
-    graph, ordering = _gtsam_graph(factors, n_edges, order)
-    bayes_tree = graph.eliminateMultifrontal(ordering)
-    probs = np.zeros((n_edges, 4))
-    v = gtsam.DiscreteValues()
-    for e in range(n_edges):
-        f = bayes_tree.marginalFactor(e)
-        for s in range(4):
-            v[e] = s
-            probs[e, s] = f(v)
+    alone, rest = _split_isolated(factors, n_edges)
+    probs = np.where(np.isfinite(alone), alone, 0.0)
+    if rest:
+        graph, ordering = _gtsam_graph(rest, order)
+        bayes_tree = graph.eliminateMultifrontal(ordering)
+        v = gtsam.DiscreteValues()
+        for e in sorted({k for f in rest for k in f.keys}):
+            f = bayes_tree.marginalFactor(e)
+            for s in range(4):
+                v[e] = s
+                probs[e, s] = f(v)
     return probs / np.maximum(probs.sum(axis=1, keepdims=True), 1e-300)
 
 
@@ -700,35 +763,35 @@ def infer_labels(
         on_candidate[list(run)] = True
     fixed_noise = (unary[:, N] >= spec.prune_noise) & ~on_candidate if n else np.zeros(0, bool)
     sets, log_prior = _hypotheses(axes, n_folds, spec)
+    keep = log_prior >= log_prior.max() - spec.prior_gap
+    sets, log_prior = [h for h, k in zip(sets, keep, strict=True) if k], log_prior[keep]
     links = junction_links(edges, junctions, spec.bridge_frac)
     results, log_post = [], []
     width_max, path, n_factors = 0, "exact", 0
-    settled = None  # the fallback step, pruning and order: the factors' structure is the same in every hypothesis
+    # the fallback step and pruning are settled once per frame on the factors' structure without
+    # any axis: a hypothesis conditions its axis edges out of the factors, which can only narrow
+    # the elimination, so each hypothesis then takes its own order within the same width
+    local, noise = spec, fixed_noise.copy()
+    for step in _FALLBACKS:
+        if step == "pruned":  # keep the max_live edges least likely noise (and the candidates')
+            keep = np.argsort(unary[:, N], kind="stable")[: spec.max_live]
+            noise = (noise | ~np.isin(np.arange(n), keep)) & ~on_candidate
+        elif step != "exact":
+            local = _without(local, step)
+        factors = build_hypothesis_graph(n, unary, links, junctions.triads, beliefs.proba, model.pair_table, set(),
+                                         local, noise)
+        _validate(factors, n)
+        width, _ = _treewidth(factors, n)
+        if width <= spec.max_treewidth:
+            break
+    if step != "exact":
+        path = _FALLBACK_PATHS[_FALLBACKS.index(step)]
     for combo in sets:
         axis_edges = set().union(*(set(cand.edges[i]) for i in combo)) if combo else set()
-        local, noise = spec, fixed_noise & ~np.isin(np.arange(n), list(axis_edges))
-        if settled is not None:
-            step, local, noise_extra, order = settled
-            factors = build_hypothesis_graph(n, unary, links, junctions.triads, beliefs.proba,
-                                             model.pair_table, axis_edges, local, (noise | noise_extra) & ~on_candidate)
-            _validate(factors, n)
-        for step in (() if settled is not None else _FALLBACKS):
-            if step == "pruned":  # keep the max_live edges least likely noise (and the candidates')
-                keep = np.argsort(unary[:, N], kind="stable")[: spec.max_live]
-                noise = noise | ~np.isin(np.arange(n), keep)
-                noise &= ~on_candidate
-            elif step != "exact":
-                local = _without(local, step)
-            factors = build_hypothesis_graph(n, unary, links, junctions.triads, beliefs.proba,
-                                             model.pair_table, axis_edges, local, noise)
-            _validate(factors, n)
-            width, order = _treewidth(factors, n)
-            if width <= spec.max_treewidth:
-                break
-        if settled is None:
-            settled = (step, local, noise & ~fixed_noise, order)
-        if step != "exact":
-            path = _FALLBACK_PATHS[max(_FALLBACKS.index(step), _FALLBACK_PATHS_INDEX.get(path, 0))]
+        factors = build_hypothesis_graph(n, unary, links, junctions.triads, beliefs.proba, model.pair_table, axis_edges,
+                                         local, noise & ~np.isin(np.arange(n), list(axis_edges)))
+        _validate(factors, n)
+        width, order = _treewidth(factors, n)
         width_max = max(width_max, width)
         n_factors = max(n_factors, len(factors))
         try:

@@ -136,3 +136,22 @@ def test_bad_specs_raise_spec_errors(tmp_path):
     bad.write_text("[model\n")
     with pytest.raises(SpecError, match="not a readable TOML"):
         load_spec(bad)
+
+
+def test_conditioning_on_the_axis_keeps_map_marginals_and_log_z(small_graph, monkeypatch):
+    import foldsense.graph as graph_module
+
+    n, factors = small_graph
+    assert all(0 not in f.keys for f in factors if len(f.keys) > 1)  # the axis edge left every clique
+    monkeypatch.setattr(graph_module, "_condition_on_axis", lambda fs, axis: fs)
+    rng = np.random.default_rng(3)  # the fixture's draws, unconditioned
+    unary = rng.dirichlet(np.ones(4), size=n)
+    pairs = np.array([[0, 1], [1, 2], [2, 3], [3, 4], [4, 0], [1, 3]])
+    full = build_hypothesis_graph(n, unary, pairs, np.array([[1, 2, 3]]), rng.dirichlet(np.ones(N_LABELS), size=1),
+                                  rng.uniform(0.2, 3.0, size=(4, 4)), {0}, GraphSpec())
+    assert any(0 in f.keys for f in full if len(f.keys) > 1)
+    conditioned = _brute_force(factors, n)
+    unconditioned = _brute_force(full, n)
+    assert conditioned[0].tolist() == unconditioned[0].tolist()
+    np.testing.assert_allclose(conditioned[2], unconditioned[2], atol=1e-12)
+    assert conditioned[1] == pytest.approx(unconditioned[1]) and conditioned[3] == pytest.approx(unconditioned[3])
