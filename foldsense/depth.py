@@ -289,7 +289,7 @@ def fit_table_plane(
     if z.size < 3:
         raise NoValidDepthError("too few valid pixels to fit the table plane")
     inv_z = 1.0 / z
-    score_idx = rng.choice(z.size, size=min(z.size, 4000), replace=False)
+    score_idx = rng.choice(z.size, size=min(z.size, 1500), replace=False)
     c_s, z_s = coords[score_idx], z[score_idx]
 
     triples = rng.integers(0, z.size, size=(params.ransac_iterations, 3))
