@@ -7,7 +7,7 @@ the two ranges are disjoint, and nothing is ever tuned on an evaluation seed.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -31,6 +31,7 @@ __all__ = [
     "evaluate_methods",
     "hard_config",
     "side_by_side_markdown",
+    "expected_calibration_error",
 ]
 
 TRAIN_SEEDS = range(0, 1_000_000)
@@ -200,6 +201,24 @@ class SceneOutcome:
     candidate_pred: np.ndarray
     timings_ms: dict
     error: str | None = None
+    upper_probability: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    upper_truth: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))
+
+
+def expected_calibration_error(probability: np.ndarray, truth: np.ndarray, bins: int = 10) -> float:
+    """Expected calibration error: Σ_b (n_b / n) |mean(p in b) − frequency of truth in b| over
+    ``bins`` equal-width bins of [0, 1] (the last bin holds p = 1); NaN with no samples."""
+    p = np.asarray(probability, float).ravel()
+    t = np.asarray(truth, bool).ravel()
+    if p.size == 0:
+        return float("nan")
+    which = np.minimum((p * bins).astype(int), bins - 1)
+    err = 0.0
+    for b in range(bins):
+        in_bin = which == b
+        if in_bin.any():
+            err += in_bin.mean() * abs(p[in_bin].mean() - t[in_bin].mean())
+    return float(err)
 
 
 def score_scene(scene, analysis) -> SceneOutcome:
@@ -228,8 +247,13 @@ def score_scene(scene, analysis) -> SceneOutcome:
     else:
         c_truth = c_pred = np.zeros(0, bool)
     exact = matched == scene.n_folds and len(analysis.axes) == scene.n_folds
+    from .truth import match_edges
+    from .types import Label
+
+    upper_truth = match_edges(analysis.edge_set, scene).label == int(Label.UPPER)
+    upper_p = np.asarray(analysis.marginals, float)[:, int(Label.UPPER)]
     return SceneOutcome(int(scene.seed), scene.n_folds, len(analysis.axes), matched, correct, tuple(ious), exact,
-                        c_truth, c_pred, dict(analysis.timings_ms))
+                        c_truth, c_pred, dict(analysis.timings_ms), upper_probability=upper_p, upper_truth=upper_truth)
 
 
 @dataclass(frozen=True, slots=True)
@@ -267,6 +291,9 @@ class PipelineReport:
             "upper_all": sum(o.flaps_correct >= o.n_true for o in ok) / n,
             "upper_given_axis": (sum(o.flaps_correct for o in ok) / max(sum(o.axes_matched for o in ok), 1)),
             "ms_median": float(np.median(total)) if total else float("nan"),
+            "upper_ece": expected_calibration_error(np.concatenate([o.upper_probability for o in ok] or [np.zeros(0)]),
+                                                    np.concatenate([o.upper_truth for o in ok] or [np.zeros(0, bool)])),
+            "upper_edges": int(sum(len(o.upper_truth) for o in ok)),
             "ms_stage_median": {k: float(np.median([o.timings_ms[k] for o in ok])) for k in (ok[0].timings_ms if ok else {})},
         }
 
@@ -311,6 +338,8 @@ class PipelineReport:
             lines += [f"| | {k} folds, ≥ 1 right | {k} folds, all right | given a right axis |", "|---|---|---|---|",
                       f"| {self.method} | {r['upper_at_least_one']:.1%} | {r['upper_all']:.1%} | {r['upper_given_axis']:.1%} |",
                       "| paper | 90% | 80% | – |"]
+        lines += ["", f"Calibration: expected calibration error of the edges' P(upper) marginal {r['upper_ece']:.3f} "
+                      f"over {r['upper_edges']} edges (10 bins; one-hot for dfs)."]
         return "\n".join(lines)
 
 
@@ -368,16 +397,16 @@ def side_by_side_markdown(reports: dict) -> str:
     any_report = next(iter(reports.values()))
     k, unknown = any_report.n_folds, any_report.unknown_folds
     head = ("| method | axis ≥ 1 | axes all | exact axis set | upper ≥ 1 | upper all | upper given a right axis "
-            "| median ms |")
+            "| ECE of P(upper) | median ms |")
     lines = [f"{k} fold(s), fold count {'unknown' if unknown else 'known'}, {any_report.rates()['scenes']} scenes "
-             "(the same for every method):", "", head, "|---|---|---|---|---|---|---|---|"]
+             "(the same for every method):", "", head, "|---|---|---|---|---|---|---|---|---|"]
     for name, report in reports.items():
         r = report.rates()
         lines.append(f"| {name} | {r['axis_at_least_one']:.1%} | {r['axis_all']:.1%} | {r['axis_exact_set']:.1%} | "
                      f"{r['upper_at_least_one']:.1%} | {r['upper_all']:.1%} | {r['upper_given_axis']:.1%} | "
-                     f"{r['ms_median']:.0f} |")
-    paper = {1: "| paper | 91% | 91% | 80% (unknown count) | 83.0% | 83.0% | – | – |",
-             2: "| paper | 97% | 87% | – | 90% | 80% | – | – |"}
+                     f"{r['upper_ece']:.3f} | {r['ms_median']:.0f} |")
+    paper = {1: "| paper | 91% | 91% | 80% (unknown count) | 83.0% | 83.0% | – | – | – |",
+             2: "| paper | 97% | 87% | – | 90% | 80% | – | – | – |"}
     if k in paper:
         lines.append(paper[k])
     return "\n".join(lines)

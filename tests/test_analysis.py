@@ -148,7 +148,8 @@ def test_methods_side_by_side_on_the_same_scenes():
     for report in reports.values():
         rates = report.rates()
         assert 0.0 <= rates["axis_at_least_one"] <= 1.0 and rates["scenes"] == 2
-        assert "Table 3" in report.markdown()
+        assert "Table 3" in report.markdown() and "Calibration" in report.markdown()
+        assert 0.0 <= rates["upper_ece"] <= 1.0 and rates["upper_edges"] > 0
     table = side_by_side_markdown(reports)
     assert "| dfs |" in table and "| graph:no_triads |" in table and "| paper |" in table
 
@@ -166,3 +167,14 @@ def test_the_hard_scenes_are_thin_wrinkled_noisy_and_holed():
     clean = make_scene(1_000_000, replace(hard, sensor=replace(hard.sensor, missing_fraction=0.0)))
     extra = np.isnan(scene.depth).mean() - np.isnan(clean.depth).mean()
     assert 0.07 < extra < 0.11  # 10 % of the pixels, less those already missing
+
+
+def test_expected_calibration_error():
+    from foldsense.evaluate import expected_calibration_error
+
+    rng = np.random.default_rng(0)
+    p = rng.uniform(0, 1, 200_000)
+    assert expected_calibration_error(p, rng.uniform(0, 1, p.size) < p) < 0.01  # calibrated
+    assert expected_calibration_error(np.ones(10), np.zeros(10, bool)) == pytest.approx(1.0)
+    assert expected_calibration_error(np.full(4, 0.75), np.array([1, 1, 1, 0], bool)) == pytest.approx(0.0)
+    assert np.isnan(expected_calibration_error(np.zeros(0), np.zeros(0, bool)))
