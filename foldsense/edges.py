@@ -104,7 +104,8 @@ class Edges:
         Segment ends ((x_p, y_p), (x_q, y_q)) in pixels, oriented so that the higher side is on
         the left of p → q as displayed.
     near_height, far_height : (N,) float64
-        Mean height above the table (metres) of the higher and the lower side rectangle.
+        Mean height above the table (metres) of the higher and the lower side rectangle; a side
+        with no valid reading at all (a sensor shadow beside a step) takes its masked value.
     near_height_masked, far_height_masked : (N,) float64
         The same with table pixels counted as 0 (the paper's primed depths).
     outline : (N,) bool
@@ -345,6 +346,7 @@ def detect_edges(frame: DepthFrame, /, params: EdgeParams = EdgeParams()) -> Edg
     segs[flip] = segs[flip][:, ::-1]
     near, far = near_far(frame.height, flip)
     near_m, far_m = near_far(np.where(frame.garment_mask & frame.valid, frame.height, 0.0), flip)
+    near, far = np.where(np.isfinite(near), near, near_m), np.where(np.isfinite(far), far, far_m)
     on_garment = near_far(frame.garment_mask.astype(np.float64), flip)[1]
     outline = on_garment <= 1.0 - params.outline_table_fraction
     return Edges(

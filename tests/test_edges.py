@@ -102,3 +102,23 @@ def test_edges_stay_on_the_garment(real_dir):
 def test_params_are_checked(kwargs, match):
     with pytest.raises(ValueError, match=match):
         EdgeParams(**kwargs)
+
+
+def test_a_side_with_no_reading_takes_its_masked_height():
+    # the table beside one side of the garment has no reading (a sensor shadow)
+    from foldsense.synth import SensorModel, make_scene
+
+    scene = make_scene(11, n_folds=1, sensor=SensorModel.ideal())
+    depth = scene.depth.copy()
+    frame = fs.prepare_depth(depth)
+    edges = fs.detect_edges(frame)
+    assert np.isfinite(edges.near_height).all() and np.isfinite(edges.far_height).all()
+    rows, cols = np.nonzero(frame.garment_mask)
+    # blank a wide band of table beside the garment's left side
+    middle = (rows.min() + rows.max()) // 2
+    left = cols[rows == middle].min()
+    band = (slice(middle - 30, middle + 31), slice(left - 20, left - 1))
+    depth[band] = np.nan
+    holed = fs.detect_edges(fs.prepare_depth(depth))
+    assert np.isfinite(holed.near_height).all() and np.isfinite(holed.far_height).all()
+    assert np.isfinite(holed.step).all()
