@@ -97,7 +97,12 @@ class GraphSpec:
     families : tuple of str
         A subset of :data:`FACTOR_FAMILIES`.
     unary_temperature, continuity_temperature, triad_temperature : float
-        Exponents of the families' tables (1 = as learned; 0 = switched off).
+        Exponents of the families' tables (1 = as learned; 0 = switched off). Continuity and
+        triads 0.5: the triad and pair factors read the same forest probabilities, and at 1 the
+        "upper" marginal was over-confident; a grid over {1, 0.5, 0.25} × {1, 0.5} on training
+        seeds 300,120–300,159 (one fold) and 300,200–300,239 (two folds) lowered its expected
+        calibration error from 0.216 / 0.180 to 0.205 / 0.158 with the axis and flap rates within
+        a scene or two.
     closure_violation : float
         Weight (in (0, 1]) of a labelling that leaves a flap's outline open at an edge end.
     floor : float
@@ -128,8 +133,8 @@ class GraphSpec:
     name: str = "full"
     families: tuple = FACTOR_FAMILIES
     unary_temperature: float = 1.0
-    continuity_temperature: float = 1.0
-    triad_temperature: float = 1.0
+    continuity_temperature: float = 0.5
+    triad_temperature: float = 0.5
     closure_violation: float = 0.05
     floor: float = 1e-3
     hypotheses: int = 4
