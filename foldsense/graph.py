@@ -128,6 +128,12 @@ class GraphSpec:
     prior_gap : float
         Hypotheses whose log prior lies more than this below the best one's are not solved (with
         β = 0.05 no hypothesis more than 0.2 below won on training seeds 300,001–300,119).
+    marginal_temperature : float
+        T of the temperature scaling of the marginals, P ∝ P_graph^(1/T) per edge (the MAP is
+        unchanged): the exact marginals of the graph are over-confident, its factors counting
+        shared evidence more than once. Fitted by the labels' log-likelihood on training seeds
+        300,240–300,299 (one and two folds, 1,719 edges): minimal at T = 4–6 (NLL 1.77 at T = 1,
+        0.99 at 4; ECE of P(upper) 0.163 → 0.050).
     """
 
     name: str = "full"
@@ -145,6 +151,7 @@ class GraphSpec:
     max_treewidth: int = 5
     max_live: int = 48
     prior_gap: float = 6.0
+    marginal_temperature: float = 4.0
 
     def __post_init__(self) -> None:
         unknown = set(self.families) - set(FACTOR_FAMILIES)
@@ -152,6 +159,8 @@ class GraphSpec:
             raise SpecError(f"unknown factor families {sorted(unknown)}; known: {', '.join(FACTOR_FAMILIES)}")
         if not 0 < self.closure_violation <= 1 or not 0 < self.floor < 1:
             raise SpecError("closure_violation must lie in (0, 1] and floor in (0, 1)")
+        if self.marginal_temperature <= 0:
+            raise SpecError("marginal_temperature must be positive")
         if self.hypotheses < 1 or len(self.count_prior) != 3 or min(self.count_prior) < 0:
             raise SpecError("hypotheses must be ≥ 1 and count_prior three non-negative numbers")
         object.__setattr__(self, "families", tuple(self.families))
@@ -824,6 +833,8 @@ def infer_labels(
         r[2] = _marginals(r[3], n, r[4]) if h else np.zeros((n, 4))
     marg = np.tensordot(w, np.stack([r[2] for r in results]), axes=(0, 0))
     marg /= np.maximum(marg.sum(axis=1, keepdims=True), 1e-300)
+    marg = np.maximum(marg, 1e-300) ** (1.0 / spec.marginal_temperature)
+    marg /= marg.sum(axis=1, keepdims=True)
     combo = results[best][0]
     return GraphResult(
         labels=results[best][1], marginals=marg, axes=tuple(tuple(cand.edges[i]) for i in combo), chosen=tuple(combo),

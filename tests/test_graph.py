@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -155,3 +156,28 @@ def test_conditioning_on_the_axis_keeps_map_marginals_and_log_z(small_graph, mon
     assert conditioned[0].tolist() == unconditioned[0].tolist()
     np.testing.assert_allclose(conditioned[2], unconditioned[2], atol=1e-12)
     assert conditioned[1] == pytest.approx(unconditioned[1]) and conditioned[3] == pytest.approx(unconditioned[3])
+
+
+def test_the_marginal_temperature_flattens_the_marginals_and_keeps_the_map(tmp_path):
+    import foldsense as fs
+    from foldsense.synth import make_scene
+
+    full = Path(__file__).resolve().parents[1] / "graphs" / "full.toml"
+    sharp = tmp_path / "sharp.toml"
+    sharp.write_text(full.read_text().replace("marginal_temperature = 4.0", "marginal_temperature = 1.0"))
+    depth = make_scene(500_003, n_folds=1).depth
+    flat, raw = fs.analyze(depth, n_folds=1, method="graph"), fs.analyze(depth, n_folds=1, method="graph", graph=sharp)
+    assert flat.labels == raw.labels
+    np.testing.assert_allclose(flat.marginals.sum(axis=1), 1.0)
+
+    def entropy(m):
+        return float(-(m * np.log(np.maximum(m, 1e-300))).sum())
+
+    assert entropy(flat.marginals) > entropy(raw.marginals)
+    # T = 4 is the fourth root of the raw marginals, renormalised
+    expected = raw.marginals ** 0.25
+    np.testing.assert_allclose(flat.marginals, expected / expected.sum(axis=1, keepdims=True), atol=1e-9)
+    with pytest.raises(SpecError):
+        bad = tmp_path / "bad.toml"
+        bad.write_text(full.read_text().replace("marginal_temperature = 4.0", "marginal_temperature = 0.0"))
+        load_spec(bad)
