@@ -246,7 +246,8 @@ def analyze(
             if layer.any():
                 flap_sources[k] = "height"
                 if method == "dfs":  # the graph's labels stay its MAP
-                    along = sorted(set(edges_along(layer, edges.segments)) - set(c.axis_edges) - set(np.flatnonzero(labels == int(Label.AXIS))))
+                    axis_now = set(c.axis_edges) | set(np.flatnonzero(labels == int(Label.AXIS)).tolist())
+                    along = sorted(set(edges_along(layer, edges.segments)) - axis_now)
                     labels[along] = int(Label.UPPER)
                     marginals[along] = np.eye(len(LABEL_NAMES))[int(Label.UPPER)]
         polygons.append(polygon)

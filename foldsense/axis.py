@@ -485,4 +485,3 @@ def select_axes(candidates: AxisCandidates, n_folds: int | None = None, model: A
         chosen.append(int(i))
         used |= run
     return Axes(np.asarray(chosen, np.int64), p, candidates)
-

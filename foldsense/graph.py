@@ -712,7 +712,6 @@ triad factors, then the closure factors, then fix all but the ``max_live`` edges
 noise to noise, then drop continuity (the unary factors alone are always exact)."""
 _FALLBACK_PATHS = ("exact", "exact, triads dropped", "exact, triads and closure dropped",
                    "exact, pruned to max_live edges", "unary only")
-_FALLBACK_PATHS_INDEX = {name: i for i, name in enumerate(_FALLBACK_PATHS)}
 
 
 def _without(spec: GraphSpec, family: str) -> GraphSpec:
@@ -777,8 +776,8 @@ def infer_labels(
         on_candidate[list(run)] = True
     fixed_noise = (unary[:, N] >= spec.prune_noise) & ~on_candidate if n else np.zeros(0, bool)
     sets, log_prior = _hypotheses(axes, n_folds, spec)
-    keep = log_prior >= log_prior.max() - spec.prior_gap
-    sets, log_prior = [h for h, k in zip(sets, keep, strict=True) if k], log_prior[keep]
+    solvable = log_prior >= log_prior.max() - spec.prior_gap
+    sets, log_prior = [h for h, k in zip(sets, solvable, strict=True) if k], log_prior[solvable]
     links = junction_links(edges, junctions, spec.bridge_frac)
     results, log_post = [], []
     width_max, path, n_factors = 0, "exact", 0
