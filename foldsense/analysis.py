@@ -1,7 +1,7 @@
 """The public call: one depth image in, the garment's folds out.
 
-``foldsense.analyze(depth, n_folds=None, method="dfs")`` runs every stage — depth → edges →
-junctions → dictionary → axis → search (``method="dfs"``) or graph (``method="graph"``) → layers —
+``foldsense.analyze(depth, n_folds=None, method="graph")`` runs every stage — depth → edges →
+junctions → dictionary → axis → graph (``method="graph"``) or search (``method="dfs"``) → layers —
 and returns an :class:`Analysis`.
 """
 
@@ -130,7 +130,7 @@ class Analysis:
 def analyze(
     depth: np.ndarray,
     n_folds: int | None = None,
-    method: str = "dfs",
+    method: str = "graph",
     *,
     graph: str | Path = "full",
     intrinsics: Intrinsics = KINECT,
@@ -152,9 +152,9 @@ def analyze(
         The number of folds when known (the most probable axes are kept), None when not (every
         candidate the axis SVM accepts).
     method : str
-        The inference: "dfs" (the default), the paper's depth-first search for the upper layer;
-        "graph", one discrete factor graph labelling every edge jointly (:mod:`foldsense.graph`;
-        work in progress: it does not yet beat "dfs", so it is not the default).
+        The inference: "graph" (the default), one discrete factor graph labelling every edge
+        jointly, with calibrated per-edge marginals (:mod:`foldsense.graph`); "dfs", the paper's
+        depth-first search for the upper layer (one-hot marginals), the baseline.
     graph : str or Path
         For "graph": a model name in ``graphs/`` ("full", "no_triads", …) or a TOML spec's path.
     intrinsics : Intrinsics

@@ -75,7 +75,7 @@ def build_parser() -> argparse.ArgumentParser:
     analyze = sub.add_parser("analyze", help="find the fold axes and layers in a depth file")
     analyze.add_argument("depth_file", type=Path, help=".png (16-bit), .npy or .npz depth image")
     analyze.add_argument("--folds", type=int, default=None, help="number of folds if known (default: unknown)")
-    analyze.add_argument("--method", default="dfs", help="inference method (default dfs)")
+    analyze.add_argument("--method", default="graph", help="inference method: graph (default) or dfs")
     analyze.add_argument("--depth-scale", type=float, default=1000.0, help="integer units per metre (1000 = mm, 5000 = TUM)")
     analyze.add_argument("--out", type=Path, default=None, help="overlay picture (PNG)")
     analyze.add_argument("--json", type=Path, default=None, help="result as JSON")

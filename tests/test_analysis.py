@@ -23,7 +23,7 @@ def clean_scenes():
 
 @pytest.fixture(scope="module")
 def result(scene_one_fold):
-    return fs.analyze(scene_one_fold.depth, n_folds=1)
+    return fs.analyze(scene_one_fold.depth, n_folds=1, method="dfs")
 
 
 def test_result_contract(result, scene_one_fold):
@@ -49,25 +49,26 @@ def test_result_contract(result, scene_one_fold):
     json.dumps(result.to_dict())  # JSON-ready
 
 
-def test_clean_scenes_end_to_end(clean_scenes):
+@pytest.mark.parametrize(("method", "min_axes", "min_flaps"), [("dfs", 10, 9), ("graph", 10, 7)])
+def test_clean_scenes_end_to_end(clean_scenes, method, min_axes, min_flaps):
     outcomes = []
     for scene in clean_scenes:
         try:
-            outcomes.append(score_scene(scene, fs.analyze(scene.depth, n_folds=1)))
+            outcomes.append(score_scene(scene, fs.analyze(scene.depth, n_folds=1, method=method)))
         except fs.GarmentTouchesBorderError:
             continue
     axes = sum(o.axes_matched for o in outcomes)
     flaps = sum(o.flaps_correct for o in outcomes)
-    # measured: 11 analysed, 10 axes right, 6 flaps with IoU ≥ 0.8 when written; 5 flaps after the
-    # later search changes (the floor below is the last measurement)
+    # the floors are the last measurement: 11 analysed; dfs 10 axes right and 9 flaps with
+    # IoU ≥ 0.8, graph 10 and 7
     assert len(outcomes) >= 10
-    assert axes >= 9
-    assert flaps >= 5
+    assert axes >= min_axes
+    assert flaps >= min_flaps
 
 
 def test_uint16_millimetres_give_the_same_axes(scene_one_fold, result):
     mm = np.nan_to_num(scene_one_fold.depth * 1000.0).round().astype(np.uint16)
-    again = fs.analyze(mm, n_folds=1)
+    again = fs.analyze(mm, n_folds=1, method="dfs")
     assert len(again.axes) == 1
     assert fs.axis.segment_hausdorff(again.axes[0], result.axes[0]) < 5.0
 
@@ -113,6 +114,7 @@ def test_analyze_command(tmp_path, scene_one_fold, capsys):
 def test_graph_method_contract(scene_one_fold):
     res = fs.analyze(scene_one_fold.depth, n_folds=1, method="graph", graph="full")
     assert res.method == "graph" and len(res.axes) == 1
+    assert fs.analyze(scene_one_fold.depth, n_folds=1).method == "graph"  # the default
     np.testing.assert_allclose(res.marginals.sum(axis=1), 1.0, atol=1e-9)
     assert res.upper_prob.shape == res.garment_mask.shape
     assert 0.0 <= float(res.upper_prob.min()) and float(res.upper_prob.max()) <= 1.0
