@@ -30,7 +30,7 @@ from .dictionary import JUNCTION_CLASSES, JunctionBeliefs, decode_label
 from .edges import Edges
 from .errors import ModelError
 from .junctions import Junctions
-from .modelfile import array_digest, read_model, shipped_model_path, write_model
+from .modelfile import array_digest, check_digest, read_model, shipped_model_path, write_model
 
 __all__ = [
     "CORNER_TYPES",
@@ -408,8 +408,7 @@ class AxisModel:
             model = cls(**arrays, **{k: header[k] for k in _SVM_SCALARS}, metadata=header.get("metadata", {}))
         except KeyError as exc:
             raise ModelError(f"{path.name} lacks the SVM's {exc}") from exc
-        if model._digest() != header.get("sha256"):
-            raise ModelError(f"{path.name} does not match its recorded SHA-256: the file was changed")
+        check_digest(path, model._digest(), header)
         return model
 
     @classmethod

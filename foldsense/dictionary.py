@@ -42,7 +42,7 @@ import numpy as np
 
 from .errors import ModelError
 from .junctions import FEATURE_NAMES, PAPER_FEATURE_NAMES
-from .modelfile import array_digest, read_model, write_model
+from .modelfile import array_digest, check_digest, read_model, write_model
 
 __all__ = [
     "JUNCTION_CLASSES",
@@ -251,8 +251,7 @@ class PackedForest:
         if names not in (FEATURE_NAMES, PAPER_FEATURE_NAMES) or header.get("n_labels") != N_LABELS:
             raise ModelError(f"{path.name} was trained on other features or classes than this foldsense uses")
         forest = cls(**arrays, metadata=header.get("metadata", {}), feature_names=names)
-        if forest._digest() != header.get("sha256"):
-            raise ModelError(f"{path.name} does not match its recorded SHA-256: the file was changed")
+        check_digest(path, forest._digest(), header)
         n = len(forest.feature)
         if (forest.left.max(initial=-1) >= n) or (forest.right.max(initial=-1) >= n) or (forest.feature.max(initial=-1) >= len(names)):
             raise ModelError(f"{path.name} has node indices out of range")

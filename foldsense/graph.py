@@ -53,7 +53,7 @@ from .dictionary import JUNCTION_CLASSES, N_LABELS, JunctionBeliefs, decode_labe
 from .edges import Edges
 from .errors import ModelError, SpecError
 from .junctions import Junctions, end_to_start_gaps
-from .modelfile import array_digest, read_model, shipped_model_path, write_model
+from .modelfile import array_digest, check_digest, read_model, shipped_model_path, write_model
 from .types import Label
 
 __all__ = [
@@ -305,8 +305,7 @@ class EdgeUnaryModel:
         if any(arrays[k].shape != s for k, s in shapes.items()):
             raise ModelError(f"{path.name} has arrays of the wrong shape")
         model = cls(**arrays, metadata=header.get("metadata", {}))
-        if model._digest() != header.get("sha256"):
-            raise ModelError(f"{path.name} does not match its recorded SHA-256: the file was changed")
+        check_digest(path, model._digest(), header)
         return model
 
     @classmethod

@@ -14,7 +14,7 @@ import numpy as np
 
 from .errors import ModelError
 
-__all__ = ["array_digest", "write_model", "read_model", "shipped_model_path"]
+__all__ = ["array_digest", "write_model", "read_model", "check_digest", "shipped_model_path"]
 
 
 def array_digest(arrays: dict, scalars: dict | None = None) -> str:
@@ -65,6 +65,12 @@ def read_model(path: str | Path, fmt: str, version: int, names: tuple, what: str
     if header.get("format_version") != version:
         raise ModelError(f"{path.name} has model format {header.get('format_version')}, this foldsense reads {version}")
     return header, arrays
+
+
+def check_digest(path: str | Path, digest: str, header: dict) -> None:
+    """Raise :class:`ModelError` unless ``digest`` (of the arrays as loaded) is the header's SHA-256."""
+    if digest != header.get("sha256"):
+        raise ModelError(f"{Path(path).name} does not match its recorded SHA-256: the file was changed")
 
 
 def shipped_model_path(name: str, what: str, train_command: str) -> Path:
