@@ -595,11 +595,11 @@ def _map_and_evidence(factors: list, n_edges: int, order: list) -> tuple[np.ndar
         mpe = graph.maxProduct(ordering).argmax()
         for e in keys:
             labels[e] = mpe[e]
-    score = float(sum(np.log(max(float(f.table[tuple(labels[list(f.keys)])]), 1e-300)) for f in factors))
+    rest_score = float(sum(np.log(max(float(f.table[tuple(labels[list(f.keys)])]), 1e-300)) for f in rest))
+    score = rest_score + float(np.log(np.maximum(alone[isolated, labels[isolated]], 1e-300)).sum())
     if not np.isfinite(score) or score < -600 or not np.isfinite(log_z):
         raise RuntimeError("the hypothesis is infeasible")
     if rest:
-        rest_score = float(sum(np.log(max(float(f.table[tuple(labels[list(f.keys)])]), 1e-300)) for f in rest))
         log_z += rest_score - float(graph.sumProduct(ordering).logProbability(_values(labels, keys)))
     return labels, score, log_z
 
