@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .axis import Axes, AxisModel, axis_candidates, select_axes
+from .axis import Axes, AxisModel, axis_candidates, extend_along_outline, select_axes
 from .depth import DEPTH_SCALE_MM, prepare_depth
 from .dictionary import JunctionBeliefs, JunctionDictionary, classify_junctions
 from .edges import EdgeParams, Edges, detect_edges
@@ -234,14 +234,16 @@ def analyze(
             flap_sources.append(source if chain.found else "none")
         labels = graph_result.labels.astype(np.uint8)
         marginals = graph_result.marginals
+    # the chosen axes, lengthened along the outline where the fold runs on past their corners
+    axis_segments = [extend_along_outline(frame.height, frame.garment_mask, s, edges.max_dx) for s in axes.segments]
     polygons, layers = [], []
     for k, c in enumerate(chains):
         if c.found:
-            polygon = flap_polygon(c.axis_segment, c.chain, edges.segments)
+            polygon = flap_polygon(axis_segments[k], c.chain, edges.segments)
             layer = polygon_mask(polygon, frame.shape, frame.garment_mask)
         else:
             # no chain of edges closes the flap: the double layer attached to the axis
-            layer = double_layer_flap(frame.height, frame.garment_mask, c.axis_segment)
+            layer = double_layer_flap(frame.height, frame.garment_mask, axis_segments[k])
             polygon = mask_polygon(layer)
             if layer.any():
                 flap_sources[k] = "height"
@@ -262,7 +264,7 @@ def analyze(
     tick("layers")
     times["total"] = 1e3 * (last - t0)
     return Analysis(
-        axes=[tuple(map(tuple, np.asarray(s, float))) for s in axes.segments],
+        axes=[tuple(tuple(float(v) for v in end) for end in s) for s in axis_segments],
         axis_probability=[float(axes.probability[i]) for i in axes.chosen],
         layers=layers,
         upper_mask=readonly(upper_mask),

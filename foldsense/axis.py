@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from scipy import ndimage
 
 from .dictionary import JUNCTION_CLASSES, JunctionBeliefs, decode_label
 from .edges import Edges
@@ -44,6 +45,7 @@ __all__ = [
     "axis_candidates",
     "select_axes",
     "segment_hausdorff",
+    "extend_along_outline",
 ]
 
 CORNER_TYPES = ("L", "I", "arrow", "T")
@@ -484,3 +486,100 @@ def select_axes(candidates: AxisCandidates, n_folds: int | None = None, model: A
         chosen.append(int(i))
         used |= run
     return Axes(np.asarray(chosen, np.int64), p, candidates)
+
+
+def extend_along_outline(
+    height: np.ndarray,
+    garment_mask: np.ndarray,
+    segment: np.ndarray,
+    max_dx: float,
+    *,
+    ratio: float = 0.75,
+    reach_frac: float = 0.4,
+    inner_band_px: tuple[float, float] = (3.0, 13.0),
+    outer_band_px: tuple[float, float] = (4.0, 10.0),
+    max_outer_share: float = 0.8,
+    window_frac: float = 0.03,
+    end_share: float = 0.25,
+) -> np.ndarray:
+    """Lengthen an axis along its own line as far as the fold continues past its end corners.
+
+    A straight fold is often cut into several outline edges (noise, a small bend, a fragment at
+    a corner), and the chosen candidate may cover only some of them. The axis is a stretch of the
+    outline where the cloth just inside is the doubled fold: walking out along the axis's line
+    from each end, the fold goes on while the band just inside lies on the garment, the band
+    just outside does not, and the inside height (averaged over a ``window_frac·max_dx`` window)
+    stays above ``ratio`` times its median over the last ``end_share`` of the axis. Where the
+    outline turns away, or the lower layer's single thickness continues the line, that fails.
+    The axis is never shortened: heights along one fold vary too much (bulges, hems, pockets) to
+    cut it from inside.
+
+    Parameters
+    ----------
+    height : (H, W) float
+        Height above the table (metres), NaN where unknown.
+    garment_mask : (H, W) bool
+    segment : (2, 2) float
+        The axis ((x1, y1), (x2, y2)) in pixels.
+    max_dx : float
+        The garment's horizontal extent (pixels).
+    ratio, reach_frac, inner_band_px, outer_band_px, max_outer_share, window_frac, end_share
+        The tests above: the inside height's share of the end's; how far out to look (a fraction
+        of ``max_dx``); the bands inside and outside the line (pixels from it); the largest garment share of the outside band; the averaging window; the part
+        of the axis the reference height comes from.
+
+    Returns
+    -------
+    (2, 2) float
+        The axis, its ends moved out along its line (or as it was).
+    """
+    p, q = np.asarray(segment, float)
+    d = q - p
+    length = float(np.hypot(*d))
+    if length < 1.0:
+        return np.array([p, q])
+    u = d / length
+    normal = np.array([u[1], -u[0]])
+    h_img, w_img = garment_mask.shape
+
+    def garment_at(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        x, y = points[..., 0], points[..., 1]
+        inside = (x >= 0) & (x <= w_img - 1) & (y >= 0) & (y <= h_img - 1)
+        xi = np.clip(np.round(x).astype(int), 0, w_img - 1)
+        yi = np.clip(np.round(y).astype(int), 0, h_img - 1)
+        return yi, xi, inside & garment_mask[yi, xi]
+
+    middle = p + 0.5 * d
+    probe = np.arange(3.0, 12.0)[:, None]
+    if garment_at(middle + probe * normal)[2].mean() < garment_at(middle - probe * normal)[2].mean():
+        normal = -normal  # the garment lies on this side
+    extra = reach_frac * max_dx
+    s = np.arange(-extra, length + extra + 1e-9, 1.0)
+    line = p + s[:, None] * u
+    inner = np.linspace(*inner_band_px, 6)
+    yi, xi, on = garment_at(line[:, None, :] + inner[None, :, None] * normal)
+    values = np.where(on, height[yi, xi], np.nan)
+    finite = np.isfinite(values)
+    inner_share = on.mean(axis=1)
+    outer = np.linspace(*outer_band_px, 4)
+    outer_share = garment_at(line[:, None, :] - outer[None, :, None] * normal)[2].mean(axis=1)
+    window = max(5, int(round(window_frac * max_dx)) | 1)
+    total = ndimage.uniform_filter1d(np.where(finite, values, 0.0).sum(axis=1), window, mode="constant")
+    count = ndimage.uniform_filter1d(finite.sum(axis=1).astype(float), window, mode="constant")
+    inside_height = np.where(count > 0.5, total / np.maximum(count, 1e-9), 0.0)
+    first, last = int(np.searchsorted(s, 0.0)), int(np.searchsorted(s, length)) - 1
+    tail = max(3, int(end_share * (last - first + 1)))
+    ends = [0.0, length]
+    for side, start, reference, step in ((0, first, slice(first, first + tail), -1), (1, last, slice(last - tail + 1, last + 1), 1)):
+        level = float(np.median(inside_height[reference]))
+        if not level > 0:
+            continue
+        i = start
+        while 0 <= i + step < len(s):
+            j = i + step
+            if inner_share[j] <= 0.5 or outer_share[j] >= max_outer_share or inside_height[j] < ratio * level:
+                break
+            i = j
+        if i != start:
+            ends[side] = float(s[i])
+    return np.array([p + ends[0] * u, p + ends[1] * u])

@@ -154,3 +154,28 @@ def test_the_shipped_svm_loads():
     model = AxisModel.default()
     assert model.degree == 5 and model.support_vectors.shape[1] == len(AXIS_FEATURE_NAMES)
     assert model.metadata["training_config"]["first_seed"] >= 0
+
+
+def test_an_axis_is_lengthened_along_the_fold_and_no_further():
+    from foldsense.axis import extend_along_outline
+
+    # a garment of one 3 mm layer; along its top outline (y = 100) a flap doubles it from
+    # x = 100 to x = 300, and the single layer's outline runs on in line with it to x = 400
+    height = np.zeros((300, 500), np.float32)
+    garment = np.zeros((300, 500), bool)
+    garment[100:250, 50:400] = True
+    height[garment] = 0.003
+    height[100:180, 100:300] = 0.006
+    rng = np.random.default_rng(0)
+    height += rng.normal(0, 0.0003, height.shape).astype(np.float32)
+    short = np.array([[150.0, 100.0], [230.0, 100.0]])  # the chosen candidate: part of the fold
+    out = extend_along_outline(height, garment, short, max_dx=350.0)
+    np.testing.assert_allclose(out[:, 1], 100.0)
+    assert abs(out[0, 0] - 100) <= 8 and abs(out[1, 0] - 300) <= 8
+    # an axis already spanning the fold is kept; so is one the height does not continue
+    full = np.array([[100.0, 100.0], [300.0, 100.0]])
+    assert np.abs(extend_along_outline(height, garment, full, max_dx=350.0) - full).max() <= 8
+    # where the outline turns away (the garment's corner at x = 400) the line stops
+    lower = np.array([[330.0, 100.0], [370.0, 100.0]])
+    out = extend_along_outline(height, garment, lower, max_dx=350.0)
+    assert 390 <= out[1, 0] <= 400
