@@ -20,7 +20,16 @@ from .edges import EdgeParams, Edges, detect_edges
 from .errors import MethodError
 from .graph import GraphResult, infer_labels
 from .junctions import JunctionParams, Junctions, find_junctions
-from .layers import double_layer_flap, edge_labels, edges_along, flap_polygon, lower_layer, mask_polygon, polygon_mask
+from .layers import (
+    double_layer_flap,
+    edge_labels,
+    edges_along,
+    flap_polygon,
+    lower_layer,
+    mask_polygon,
+    polygon_mask,
+    snap_to_steps,
+)
 from .search import SearchParams, layer_affinity, search_upper_layer
 from .types import KINECT, DepthFrame, Intrinsics, Label, readonly
 
@@ -44,8 +53,9 @@ class Analysis:
     axis_probability : list of float
         The axis SVM's probability for each axis.
     layers : list of (H, W) bool
-        The flap folded over each axis, same order; all False where neither its edges nor the
-        height map gave one.
+        The flap folded over each axis, same order: its polygon rasterised, the boundary then
+        moved onto the height step that bounds it (:func:`~foldsense.layers.snap_to_steps`); all
+        False where neither its edges nor the height map gave one.
     upper_mask, lower_mask, garment_mask : (H, W) bool
         The flaps' union; the garment minus it; the garment.
     upper_prob : (H, W) float32
@@ -253,7 +263,7 @@ def analyze(
                     labels[along] = int(Label.UPPER)
                     marginals[along] = np.eye(len(LABEL_NAMES))[int(Label.UPPER)]
         polygons.append(polygon)
-        layers.append(readonly(layer))
+        layers.append(readonly(snap_to_steps(layer, frame.height, frame.garment_mask)))
     upper_mask = np.zeros(frame.shape, bool)
     for layer in layers:
         upper_mask |= layer

@@ -15,7 +15,10 @@ from scipy import ndimage
 
 from .types import Label
 
-__all__ = ["double_layer_flap", "edges_along", "flap_polygon", "mask_polygon", "polygon_mask", "edge_labels", "lower_layer"]
+__all__ = [
+    "double_layer_flap", "edges_along", "flap_polygon", "mask_polygon", "polygon_mask", "edge_labels", "lower_layer",
+    "snap_to_steps",
+]
 
 
 def flap_polygon(axis_segment: np.ndarray, chain: tuple, segments: np.ndarray) -> np.ndarray:
@@ -150,3 +153,75 @@ def edges_along(mask: np.ndarray, segments: np.ndarray, tol_px: float = 3.0) -> 
     cols = np.clip(np.round(pts[..., 0]).astype(int), 0, mask.shape[1] - 1)
     rows = np.clip(np.round(pts[..., 1]).astype(int), 0, mask.shape[0] - 1)
     return tuple(int(i) for i in np.flatnonzero((dist[rows, cols] <= tol_px).all(axis=1)))
+
+
+def snap_to_steps(
+    layer: np.ndarray,
+    height: np.ndarray,
+    garment_mask: np.ndarray,
+    *,
+    band_px: int = 4,
+    level_sigma_px: float = 6.0,
+    smoothing_px: float = 1.5,
+    min_step_m: float = 0.0008,
+    passes: int = 2,
+) -> np.ndarray:
+    """Move a flap's boundary onto the height step that bounds it.
+
+    A polygon through the detected edges lies a pixel or few inside the flap: Canny puts an
+    edge at the steepest point of a cloth edge that rolls off over about half its thickness,
+    and the straight axis cuts off the fold's outward bulge. Within ``band_px`` of the boundary
+    each pixel is given to the side whose height it is nearer: the flap's level is the mean
+    height of the ring just inside, the neighbour's the ring just outside (both averaged
+    locally, Gaussian ``level_sigma_px``). Only where the inside stands at least
+    ``min_step_m`` above the outside; elsewhere (a boundary on no step) nothing moves. Two
+    passes let the boundary travel up to twice the band.
+
+    Parameters
+    ----------
+    layer : (H, W) bool
+        The flap's mask.
+    height : (H, W) float
+        Height above the table (metres), NaN where unknown.
+    garment_mask : (H, W) bool
+        The result is cut to it.
+    band_px, level_sigma_px, smoothing_px, min_step_m, passes
+        The band's half-width, the levels' averaging, the pixel heights' smoothing (pixels), the
+        smallest step that moves the boundary (metres) and the number of passes.
+
+    Returns
+    -------
+    (H, W) bool
+    """
+    layer = np.asarray(layer, bool)
+    garment = np.asarray(garment_mask, bool)
+    if not layer.any():
+        return layer.copy()
+    # work on the flap's bounding box, grown by what the filters reach
+    rows, cols = np.flatnonzero(layer.any(axis=1)), np.flatnonzero(layer.any(axis=0))
+    pad = passes * band_px + 2 * band_px + int(np.ceil(3 * level_sigma_px)) + 1
+    y0, y1 = max(rows[0] - pad, 0), min(rows[-1] + pad + 1, layer.shape[0])
+    x0, x1 = max(cols[0] - pad, 0), min(cols[-1] + pad + 1, layer.shape[1])
+    box = (slice(y0, y1), slice(x0, x1))
+    h = np.nan_to_num(np.asarray(height, np.float32)[box])
+    smooth = cv2.GaussianBlur(h, (0, 0), smoothing_px)
+    inside = layer[box].copy()
+    near = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * band_px + 1,) * 2)
+    far = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (4 * band_px + 1,) * 2)
+
+    def level(ring: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        weight = cv2.GaussianBlur(ring.astype(np.float32), (0, 0), level_sigma_px)
+        total = cv2.GaussianBlur(np.where(ring, h, 0.0).astype(np.float32), (0, 0), level_sigma_px)
+        return total / np.maximum(weight, 1e-6), weight
+
+    for _ in range(passes):
+        m = inside.astype(np.uint8)
+        grown, shrunk = cv2.dilate(m, near).astype(bool), cv2.erode(m, near).astype(bool)
+        level_in, w_in = level(shrunk & ~cv2.erode(m, far).astype(bool))
+        level_out, w_out = level(cv2.dilate(m, far).astype(bool) & ~grown)
+        decided = grown & ~shrunk & (w_in > 1e-3) & (w_out > 1e-3) & (level_in - level_out > min_step_m)
+        inside[decided] = smooth[decided] >= 0.5 * (level_in[decided] + level_out[decided])
+        inside &= garment[box]
+    out = np.zeros_like(layer)
+    out[box] = inside
+    return out

@@ -10,7 +10,16 @@ from foldsense.axis import CORNER_TYPES, Axes, AxisCandidates, CornerReading
 from foldsense.dictionary import N_LABELS, JunctionBeliefs, same_layer_positions
 from foldsense.edges import Edges
 from foldsense.junctions import FEATURE_NAMES, Junctions
-from foldsense.layers import double_layer_flap, edge_labels, edges_along, flap_polygon, lower_layer, mask_polygon, polygon_mask
+from foldsense.layers import (
+    double_layer_flap,
+    edge_labels,
+    edges_along,
+    flap_polygon,
+    lower_layer,
+    mask_polygon,
+    polygon_mask,
+    snap_to_steps,
+)
 from foldsense.search import SearchParams, chain_score, layer_affinity, search_upper_layer
 from foldsense.types import Label
 
@@ -167,3 +176,30 @@ def test_edges_along_a_mask_rim():
     segments = np.array([[[20, 20], [60, 20]], [[60, 60], [60, 20]], [[30, 40], [50, 40]], [[20, 80], [60, 80]]], float)
     assert edges_along(mask, segments) == (0, 1)
     assert edges_along(np.zeros_like(mask), segments) == ()
+
+
+def test_a_flap_boundary_moves_onto_its_height_step_and_nowhere_else():
+    # one 3 mm layer; a 6 mm flap over it on rows 100-199, columns 100-299; the mask given is the
+    # flap shrunk by 3 px on every side (a polygon through edges found inside the step)
+    height = np.zeros((300, 400), np.float32)
+    garment = np.zeros((300, 400), bool)
+    garment[50:250, 50:350] = True
+    height[garment] = 0.003
+    height[100:200, 100:300] = 0.006
+    height += np.random.default_rng(0).normal(0, 0.0003, height.shape).astype(np.float32)
+    truth = np.zeros_like(garment)
+    truth[100:200, 100:300] = True
+    shrunk = np.zeros_like(garment)
+    shrunk[103:197, 103:297] = True
+
+    def iou(a, b):
+        return (a & b).sum() / (a | b).sum()
+
+    snapped = snap_to_steps(shrunk, height, garment)
+    assert iou(shrunk, truth) < 0.95
+    assert iou(snapped, truth) > 0.98
+    # a boundary drawn across flat cloth (no step) stays where it is
+    flat = np.zeros_like(garment)
+    flat[60:90, 60:200] = True  # on the single layer only
+    assert iou(snap_to_steps(flat, height, garment), flat) > 0.97
+    assert not snap_to_steps(np.zeros_like(garment), height, garment).any()
