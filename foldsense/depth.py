@@ -36,6 +36,7 @@ from .errors import (
     NoGarmentError,
     NoValidDepthError,
 )
+from .raster import fill_holes
 from .types import KINECT, DepthFrame, Intrinsics, TablePlane, readonly
 
 __all__ = [
@@ -459,7 +460,7 @@ def _segment(height: np.ndarray, valid: np.ndarray, params: DepthParams) -> np.n
     coarse = _largest_seeded(finite & (filled > low), finite & (filled > high))
     if coarse is None:
         return np.zeros_like(valid)
-    coarse = _fill_holes(coarse)
+    coarse = fill_holes(coarse)
     if params.rim_sigma_px == params.smoothing_sigma_px:  # the default: the same map twice
         fine = filled
     else:
@@ -472,7 +473,7 @@ def _segment(height: np.ndarray, valid: np.ndarray, params: DepthParams) -> np.n
     mask = _largest_seeded(mask, mask)
     if mask is None:
         return np.zeros_like(valid)
-    mask = _fill_holes(mask)
+    mask = fill_holes(mask)
     # a one-pixel opening removes spurs that speckle attaches to the outline
     mask = cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8)).astype(bool)
     mask = _largest_seeded(mask, mask)
@@ -507,13 +508,6 @@ def _largest_seeded(region: np.ndarray, seeds: np.ndarray) -> np.ndarray | None:
     if not seeded.any():
         return None
     return labels == int(np.argmax(np.where(seeded, stats[:, cv2.CC_STAT_AREA], -1)))
-
-
-def _fill_holes(mask: np.ndarray) -> np.ndarray:
-    """``mask`` with every enclosed hole filled (background not reachable from the border)."""
-    padded = np.pad(~mask, 1, constant_values=True).astype(np.uint8)
-    cv2.floodFill(padded, None, (0, 0), 2)
-    return padded[1:-1, 1:-1] != 2
 
 
 def _outside_region(valid: np.ndarray) -> np.ndarray:

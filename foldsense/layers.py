@@ -13,6 +13,7 @@ import cv2
 import numpy as np
 from scipy import ndimage
 
+from .raster import fill_holes
 from .types import Label
 
 __all__ = [
@@ -99,15 +100,21 @@ def double_layer_flap(
     (H, W) bool
         Empty when the garment shows no band inside the axis.
     """
-    garment = np.asarray(garment_mask, bool)
-    h = cv2.GaussianBlur(np.nan_to_num(np.asarray(height, np.float32)), (0, 0), smoothing_px)
+    full = np.asarray(garment_mask, bool)
+    empty = np.zeros(full.shape, bool)
     p, q = np.asarray(axis_segment, float)
     d = q - p
     length = float(np.hypot(*d))
-    empty = np.zeros(garment.shape, bool)
-    if length < 1.0:
+    if length < 1.0 or not full.any():
         return empty
-    yy, xx = np.mgrid[0 : garment.shape[0], 0 : garment.shape[1]]
+    # everything happens on the garment's bounding box (the flap lies on the garment)
+    rows, cols = np.flatnonzero(full.any(axis=1)), np.flatnonzero(full.any(axis=0))
+    pad = int(np.ceil(3 * smoothing_px)) + 1
+    y0, y1 = max(rows[0] - pad, 0), min(rows[-1] + pad + 1, full.shape[0])
+    x0, x1 = max(cols[0] - pad, 0), min(cols[-1] + pad + 1, full.shape[1])
+    garment = full[y0:y1, x0:x1]
+    h = cv2.GaussianBlur(np.nan_to_num(np.asarray(height, np.float32)[y0:y1, x0:x1]), (0, 0), smoothing_px)
+    yy, xx = np.mgrid[y0:y1, x0:x1]
     rel_x, rel_y = xx - p[0], yy - p[1]
     along = (rel_x * d[0] + rel_y * d[1]) / length**2
     across = (rel_y * d[0] - rel_x * d[1]) / length  # signed distance from the axis line (pixels)
@@ -129,7 +136,8 @@ def double_layer_flap(
     attached = np.flatnonzero(counts >= min_band_share * band.sum())
     if attached.size == 0:
         return empty
-    return ndimage.binary_fill_holes(np.isin(regions, attached)) & garment
+    empty[y0:y1, x0:x1] = fill_holes(np.isin(regions, attached)) & garment
+    return empty
 
 
 def mask_polygon(mask: np.ndarray, tolerance_px: float = 1.5) -> np.ndarray:
@@ -209,9 +217,11 @@ def snap_to_steps(
     near = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * band_px + 1,) * 2)
     far = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (4 * band_px + 1,) * 2)
 
+    window = (2 * int(round(level_sigma_px * np.sqrt(3))) + 1,) * 2  # a box of the Gaussian's variance, far cheaper
+
     def level(ring: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        weight = cv2.GaussianBlur(ring.astype(np.float32), (0, 0), level_sigma_px)
-        total = cv2.GaussianBlur(np.where(ring, h, 0.0).astype(np.float32), (0, 0), level_sigma_px)
+        weight = cv2.blur(ring.astype(np.float32), window)
+        total = cv2.blur(np.where(ring, h, 0.0).astype(np.float32), window)
         return total / np.maximum(weight, 1e-6), weight
 
     for _ in range(passes):
