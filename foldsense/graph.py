@@ -578,10 +578,14 @@ def _values(labels: np.ndarray, keys) -> "object":
     return v
 
 
-def _map_and_evidence(factors: list, n_edges: int, order: list) -> tuple[np.ndarray, float, float]:
-    """MAP labelling (max-product), its log score and log Z (sum-product), by exact elimination in gtsam.
+def _map_and_evidence(factors: list, n_edges: int, order: list) -> tuple[np.ndarray, float, float, object]:
+    """MAP labelling (max-product), its log score, log Z and the sum-product Bayes tree, in gtsam.
 
-    Edges in no factor but their unary are solved in closed form; gtsam eliminates the rest.
+    Edges in no factor but their unary are solved in closed form; gtsam eliminates the rest, once
+    by max-product for the MAP and once by multifrontal sum-product: log Z is the MAP's
+    unnormalised log score minus its log probability under that tree, and the same tree gives
+    the marginals (:func:`_marginals`), so no third elimination is needed. The tree is None when
+    every edge is alone.
     """
     alone, rest = _split_isolated(factors, n_edges)
     labels = np.zeros(n_edges, np.int64)
@@ -590,6 +594,7 @@ def _map_and_evidence(factors: list, n_edges: int, order: list) -> tuple[np.ndar
     with np.errstate(divide="ignore"):
         log_z = float(np.log(alone[isolated].sum(axis=1)).sum())
     keys = sorted({k for f in rest for k in f.keys})
+    bayes_tree = None
     if rest:
         graph, ordering = _gtsam_graph(rest, order)
         mpe = graph.maxProduct(ordering).argmax()
@@ -600,19 +605,29 @@ def _map_and_evidence(factors: list, n_edges: int, order: list) -> tuple[np.ndar
     if not np.isfinite(score) or score < -600 or not np.isfinite(log_z):
         raise RuntimeError("the hypothesis is infeasible")
     if rest:
-        log_z += rest_score - float(graph.sumProduct(ordering).logProbability(_values(labels, keys)))
-    return labels, score, log_z
+        bayes_tree = graph.eliminateMultifrontal(ordering)
+        values = _values(labels, keys)
+        p_map = float(bayes_tree.evaluate(values))
+        # P(MAP) underflows only on very large graphs; the sequential Bayes net works in logs
+        log_p = np.log(p_map) if p_map > 1e-250 else float(graph.sumProduct(ordering).logProbability(values))
+        log_z += rest_score - log_p
+    return labels, score, log_z, bayes_tree
 
 
-def _marginals(factors: list, n_edges: int, order: list) -> np.ndarray:
-    """(N, 4) per-edge marginals (sum-product on gtsam's Bayes tree; edges alone in closed form)."""
+def _marginals(factors: list, n_edges: int, order: list, bayes_tree=None) -> np.ndarray:
+    """(N, 4) per-edge marginals (sum-product on gtsam's Bayes tree; edges alone in closed form).
+
+    ``bayes_tree`` is the multifrontal elimination of the same factors in ``order`` if already made
+    (:func:`_map_and_evidence` returns it).
+    """
     import gtsam
 
     alone, rest = _split_isolated(factors, n_edges)
     probs = np.where(np.isfinite(alone), alone, 0.0)
     if rest:
-        graph, ordering = _gtsam_graph(rest, order)
-        bayes_tree = graph.eliminateMultifrontal(ordering)
+        if bayes_tree is None:
+            graph, ordering = _gtsam_graph(rest, order)
+            bayes_tree = graph.eliminateMultifrontal(ordering)
         v = gtsam.DiscreteValues()
         for e in sorted({k for f in rest for k in f.keys}):
             f = bayes_tree.marginalFactor(e)
@@ -807,10 +822,10 @@ def infer_labels(
         width_max = max(width_max, width)
         n_factors = max(n_factors, len(factors))
         try:
-            labels, score, log_z = _map_and_evidence(factors, n, order)
+            labels, score, log_z, bayes_tree = _map_and_evidence(factors, n, order)
         except RuntimeError:
             continue
-        results.append([combo, labels, None, factors, order])
+        results.append([combo, labels, None, factors, order, bayes_tree])
         log_post.append(log_z)
     if not results:  # every hypothesis infeasible: nothing is folded
         labels = np.where(edges.outline, L, N).astype(np.int64)
@@ -828,7 +843,7 @@ def infer_labels(
     w = np.where(heavy, w, 0.0)
     w /= w.sum()
     for r, h in zip(results, heavy, strict=True):
-        r[2] = _marginals(r[3], n, r[4]) if h else np.zeros((n, 4))
+        r[2] = _marginals(r[3], n, r[4], r[5]) if h else np.zeros((n, 4))
     marg = np.tensordot(w, np.stack([r[2] for r in results]), axes=(0, 0))
     marg /= np.maximum(marg.sum(axis=1, keepdims=True), 1e-300)
     marg = np.maximum(marg, 1e-300) ** (1.0 / spec.marginal_temperature)

@@ -90,8 +90,9 @@ def test_map_and_marginals_equal_brute_force(small_graph):
     _validate(factors, n)
     assert {f.family for f in factors} == {"unary", "continuity", "triads", "closure"}
     width, order = _treewidth(factors, n)
-    labels, score, log_z = _map_and_evidence(factors, n, order)
-    probs = _marginals(factors, n, order)
+    labels, score, log_z, bayes_tree = _map_and_evidence(factors, n, order)
+    probs = _marginals(factors, n, order, bayes_tree)  # from the tree log Z came from
+    np.testing.assert_allclose(_marginals(factors, n, order), probs, atol=1e-12)  # eliminated anew
     b_labels, b_score, b_probs, b_log_z = _brute_force(factors, n)
     assert labels.tolist() == b_labels.tolist() and labels[0] == A  # the hypothesis clamps edge 0
     assert score == pytest.approx(b_score, abs=1e-9)
