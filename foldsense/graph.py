@@ -430,10 +430,12 @@ def build_hypothesis_graph(
     live = ~fixed_noise
     tri_pairs: dict[tuple[int, int], np.ndarray] = {}
     if spec.has("triads") or spec.has("continuity"):
-        for t, (a, b, c) in enumerate(np.asarray(triads).tolist()):
-            if not (live[a] and live[b] and live[c]):
-                continue
-            table = triad_label_table(triad_proba[t])
+        triads = np.asarray(triads).reshape(-1, 3)
+        held = np.flatnonzero(live[triads].all(axis=1)) if len(triads) else np.zeros(0, np.int64)
+        # every live triad's table at once (one tensordot, not one per triad)
+        tables = np.tensordot(np.asarray(triad_proba, float)[held], _class_tables(), axes=(1, 0)) if len(held) else []
+        for t, table in zip(held.tolist(), tables):
+            a, b, c = triads[t].tolist()
             table = np.maximum(table, floor * table.max())
             if spec.has("triads"):
                 tt = table ** spec.triad_temperature
@@ -504,11 +506,13 @@ def _validate(factors: list, n_edges: int) -> None:
             raise ValueError(f"bad factor table for keys {f.keys}")
 
 
-def _treewidth(factors: list, n_edges: int) -> tuple[int, list]:
+def _treewidth(factors: list, n_edges: int, limit: int | None = None) -> tuple[int, list]:
     """Width and order of a greedy min-fill elimination of the factors' interaction graph.
 
     The width (largest neighbourhood eliminated) bounds the treewidth from above and sets the cost
-    of exact inference: gtsam's largest intermediate table has ``4 ** (width + 1)`` entries.
+    of exact inference: gtsam's largest intermediate table has ``4 ** (width + 1)`` entries. With
+    ``limit``, the elimination stops as soon as the width exceeds it (the order is then partial):
+    enough to tell that the graph is too wide.
     """
     adj: dict[int, set] = {v: set() for v in range(n_edges)}
     for f in factors:
@@ -518,21 +522,29 @@ def _treewidth(factors: list, n_edges: int) -> tuple[int, list]:
     order = [v for v, nb in adj.items() if not nb]  # unary-only edges eliminate for free
     for v in order:
         del adj[v]
+
+    def fill_of(v: int) -> int:
+        return sum(1 for a, b in itertools.combinations(adj[v], 2) if b not in adj[a])
+
+    # fill counts are kept and refreshed only where an elimination can change them: the
+    # eliminated vertex's neighbours and their neighbours (the same order as recounting all)
+    fill = {v: fill_of(v) for v in adj}
     width = 0
     while adj:
-        best, best_key = None, None
-        for v, nb in adj.items():
-            fill = sum(1 for a, b in itertools.combinations(nb, 2) if b not in adj[a])
-            key = (fill, len(nb), v)
-            if best_key is None or key < best_key:
-                best, best_key = v, key
+        best = min(adj, key=lambda v: (fill[v], len(adj[v]), v))
         nb = adj.pop(best)
+        del fill[best]
         width = max(width, len(nb))
+        if limit is not None and width > limit:
+            break
         for a, b in itertools.combinations(nb, 2):
             adj[a].add(b)
             adj[b].add(a)
         for a in nb:
             adj[a].discard(best)
+        dirty = set(nb).union(*(adj[a] for a in nb))
+        for v in dirty:
+            fill[v] = fill_of(v)
         order.append(best)
     return width, order
 
@@ -808,7 +820,7 @@ def infer_labels(
         factors = build_hypothesis_graph(n, unary, links, junctions.triads, beliefs.proba, model.pair_table, set(),
                                          local, noise)
         _validate(factors, n)
-        width, _ = _treewidth(factors, n)
+        width, _ = _treewidth(factors, n, limit=spec.max_treewidth)
         if width <= spec.max_treewidth:
             break
     if step != "exact":
