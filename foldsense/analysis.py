@@ -270,7 +270,8 @@ def analyze(
     lower = lower_layer(frame.garment_mask, layers)
     upper_prob = upper_mask.astype(np.float32)
     if graph_result is not None and len(graph_result.hypotheses):
-        upper_prob = _upper_probability(frame, edges, junctions, beliefs, candidates, graph_result, search_params, affinity, area)
+        upper_prob = _upper_probability(frame, edges, junctions, beliefs, candidates, graph_result, search_params, affinity,
+                                        area, upper_mask)
     tick("layers")
     times["total"] = 1e3 * (last - t0)
     return Analysis(
@@ -298,18 +299,28 @@ def analyze(
     )
 
 
-def _upper_probability(frame, edges, junctions, beliefs, candidates, graph_result, search_params, affinity, area) -> np.ndarray:
-    """P(pixel is on a flap): each hypothesis's flaps (closed by its MAP upper edges), weighted by its posterior."""
+def _upper_probability(frame, edges, junctions, beliefs, candidates, graph_result, search_params, affinity, area,
+                       map_flaps) -> np.ndarray:
+    """P(pixel is on a flap): each hypothesis's flaps weighted by its posterior.
+
+    The MAP hypothesis's flaps are the result's own (``map_flaps``, the union of its layers); every
+    other hypothesis's are closed by its MAP upper edges and snapped to their height steps the same way.
+    """
     prob = np.zeros(frame.shape, np.float32)
+    best = tuple(graph_result.chosen)
     for combo, labels, w in zip(graph_result.hypotheses, graph_result.hypothesis_labels,
                                 graph_result.hypothesis_probability, strict=True):
         if not combo or w < 1e-3:
+            continue
+        if tuple(combo) == best:
+            prob += np.float32(w) * map_flaps
             continue
         axes = Axes(np.asarray(combo, np.int64), np.zeros(len(candidates)), candidates)
         upper = {int(e) for e in np.flatnonzero(labels == int(Label.UPPER))}
         covered = np.zeros(frame.shape, bool)
         for k in range(len(combo)):
             chain = search_upper_layer(edges, junctions, beliefs, axes, k, search_params, affinity, area, allowed=upper)
-            covered |= polygon_mask(flap_polygon(chain.axis_segment, chain.chain, edges.segments), frame.shape, frame.garment_mask)
+            polygon = polygon_mask(flap_polygon(chain.axis_segment, chain.chain, edges.segments), frame.shape, frame.garment_mask)
+            covered |= snap_to_steps(polygon, frame.height, frame.garment_mask)
         prob += np.float32(w) * covered
     return np.clip(prob, 0.0, 1.0)

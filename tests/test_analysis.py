@@ -120,6 +120,9 @@ def test_graph_method_contract(scene_one_fold):
     assert 0.0 <= float(res.upper_prob.min()) and float(res.upper_prob.max()) <= 1.0
     assert not res.upper_prob[~res.garment_mask].any()
     gr = res.graph_result
+    # the MAP hypothesis's flaps are the result's layers: there P(flap) is at least its posterior
+    w_map = float(gr.hypothesis_probability[list(gr.hypotheses).index(gr.chosen)])
+    assert res.upper_mask.any() and float(res.upper_prob[res.upper_mask].min()) >= w_map - 1e-6
     assert gr.treewidth >= 1 and gr.path.startswith("exact")
     np.testing.assert_allclose(gr.hypothesis_probability.sum(), 1.0)
     # the MAP labels the chosen axis's edges "axis" and no other edge
