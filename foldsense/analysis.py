@@ -49,7 +49,9 @@ class Analysis:
     Attributes
     ----------
     axes : list of ((x1, y1), (x2, y2))
-        The fold axes as pixel segments, most probable first.
+        The fold axes as pixel segments, most probable first: each chosen candidate's run,
+        lengthened along its line where the fold runs on past its corners
+        (:func:`~foldsense.axis.extend_along_outline`).
     axis_probability : list of float
         The axis SVM's probability for each axis.
     layers : list of (H, W) bool
@@ -304,7 +306,8 @@ def _upper_probability(frame, edges, junctions, beliefs, candidates, graph_resul
     """P(pixel is on a flap): each hypothesis's flaps weighted by its posterior.
 
     The MAP hypothesis's flaps are the result's own (``map_flaps``, the union of its layers); every
-    other hypothesis's are closed by its MAP upper edges and snapped to their height steps the same way.
+    other hypothesis's are closed by its MAP upper edges, on its lengthened axes, and snapped to
+    their height steps the same way.
     """
     prob = np.zeros(frame.shape, np.float32)
     best = tuple(graph_result.chosen)
@@ -320,7 +323,8 @@ def _upper_probability(frame, edges, junctions, beliefs, candidates, graph_resul
         covered = np.zeros(frame.shape, bool)
         for k in range(len(combo)):
             chain = search_upper_layer(edges, junctions, beliefs, axes, k, search_params, affinity, area, allowed=upper)
-            polygon = polygon_mask(flap_polygon(chain.axis_segment, chain.chain, edges.segments), frame.shape, frame.garment_mask)
+            axis = extend_along_outline(frame.height, frame.garment_mask, chain.axis_segment, edges.max_dx)
+            polygon = polygon_mask(flap_polygon(axis, chain.chain, edges.segments), frame.shape, frame.garment_mask)
             covered |= snap_to_steps(polygon, frame.height, frame.garment_mask)
         prob += np.float32(w) * covered
     return np.clip(prob, 0.0, 1.0)

@@ -525,8 +525,9 @@ def extend_along_outline(
         The garment's horizontal extent (pixels).
     ratio, reach_frac, inner_band_px, outer_band_px, max_outer_share, window_frac, end_share
         The tests above: the inside height's share of the end's; how far out to look (a fraction
-        of ``max_dx``); the bands inside and outside the line (pixels from it); the largest garment share of the outside band; the averaging window; the part
-        of the axis the reference height comes from.
+        of ``max_dx``); the bands inside and outside the line (pixels from it); the largest
+        garment share of the outside band; the averaging window (a fraction of ``max_dx``); the
+        part of the axis the reference height comes from.
 
     Returns
     -------
@@ -570,7 +571,8 @@ def extend_along_outline(
     first, last = int(np.searchsorted(s, 0.0)), int(np.searchsorted(s, length)) - 1
     tail = max(3, int(end_share * (last - first + 1)))
     ends = [0.0, length]
-    for side, start, reference, step in ((0, first, slice(first, first + tail), -1), (1, last, slice(last - tail + 1, last + 1), 1)):
+    walks = ((0, first, slice(first, first + tail), -1), (1, last, slice(last - tail + 1, last + 1), 1))
+    for side, start, reference, step in walks:
         level = float(np.median(inside_height[reference]))
         if not level > 0:
             continue

@@ -181,7 +181,7 @@ def snap_to_steps(
     and the straight axis cuts off the fold's outward bulge. Within ``band_px`` of the boundary
     each pixel is given to the side whose height it is nearer: the flap's level is the mean
     height of the ring just inside, the neighbour's the ring just outside (both averaged
-    locally, Gaussian ``level_sigma_px``). Only where the inside stands at least
+    locally by a box of the variance of a Gaussian of ``level_sigma_px``). Only where the inside stands at least
     ``min_step_m`` above the outside; elsewhere (a boundary on no step) nothing moves. Two
     passes let the boundary travel up to twice the band.
 
