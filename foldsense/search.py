@@ -48,7 +48,10 @@ class SearchParams:
     max_edges : int
         Longest chain of upper-layer edges.
     max_expansions : int
-        Edges the search may push before it gives up (a frame is never allowed to hang).
+        Edges the search may push before it gives up (a frame is never allowed to hang). On 150
+        one-fold training scenes (seeds 400,000–400,149) 2,000 gave the same axes and flaps as
+        5,000 with either method, while noisy frames that close no chain spent seconds on 5,000
+        (a search that found a chain pushed 45 edges at the median, 425 at the 90th percentile).
     close_frac : float
         The chain may also close on an edge whose end lies within this fraction of ``max_dx`` of
         the axis's start, when the goal edge itself is missed.
@@ -77,7 +80,7 @@ class SearchParams:
     """
 
     max_edges: int = 40
-    max_expansions: int = 5000
+    max_expansions: int = 2000
     close_frac: float = 0.05
     bridge_frac: float = 0.15
     bridge_options: int = 3
