@@ -641,7 +641,10 @@ def _marginals(factors: list, n_edges: int, order: list, bayes_tree=None) -> np.
             graph, ordering = _gtsam_graph(rest, order)
             bayes_tree = graph.eliminateMultifrontal(ordering)
         v = gtsam.DiscreteValues()
-        for e in sorted({k for f in rest for k in f.keys}):
+        keys = {k for f in rest for k in f.keys}
+        # root first (the reverse of the elimination order): each clique's separator marginal is
+        # then cached by the time its children ask for theirs
+        for e in [k for k in reversed(order) if k in keys]:
             f = bayes_tree.marginalFactor(e)
             for s in range(4):
                 v[e] = s
