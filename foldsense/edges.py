@@ -213,20 +213,20 @@ def _drop_duplicates(segs: np.ndarray, ids: np.ndarray, tol: float) -> tuple[np.
     if n < 2:
         return segs, ids
     length = np.hypot(*(segs[:, 1] - segs[:, 0]).T)
-    probes = np.stack([segs[:, 0], 0.5 * (segs[:, 0] + segs[:, 1]), segs[:, 1]], axis=1)  # (n, 3, 2)
-    a, b = segs[:, 0], segs[:, 1]
-    ab = b - a
-    # distance of every probe of segment j to segment i: (i, j, 3)
-    ap = probes[None, :, :, :] - a[:, None, None, :]
-    t = np.clip((ap * ab[:, None, None, :]).sum(-1) / np.maximum((ab * ab).sum(-1), 1e-9)[:, None, None], 0.0, 1.0)
-    closest = a[:, None, None, :] + t[..., None] * ab[:, None, None, :]
-    dist = np.hypot(*(probes[None] - closest).transpose(3, 0, 1, 2))
-    covered = (dist <= tol).all(axis=2)  # covered[i, j]: j lies along i
-    np.fill_diagonal(covered, False)
-    longer = (length[:, None] > length[None, :]) | (
-        (length[:, None] == length[None, :]) & (np.arange(n)[:, None] < np.arange(n)[None, :])
-    )
-    drop = (covered & longer).any(axis=0)
+    lo, hi = segs.min(axis=1), segs.max(axis=1)  # (n, 2) bounding boxes
+    # j can lie along i only if j's box lies inside i's grown by tol: test those pairs alone
+    inside = ((lo[None, :, :] >= lo[:, None, :] - tol) & (hi[None, :, :] <= hi[:, None, :] + tol)).all(axis=2)
+    np.fill_diagonal(inside, False)
+    i, j = np.nonzero(inside)
+    a, ab = segs[i, 0], segs[i, 1] - segs[i, 0]
+    probes = np.stack([segs[j, 0], 0.5 * (segs[j, 0] + segs[j, 1]), segs[j, 1]], axis=1)  # (P, 3, 2)
+    ap = probes - a[:, None, :]
+    t = np.clip((ap * ab[:, None, :]).sum(-1) / np.maximum((ab * ab).sum(-1), 1e-9)[:, None], 0.0, 1.0)
+    closest = a[:, None, :] + t[..., None] * ab[:, None, :]
+    covered = (np.hypot(*(probes - closest).transpose(2, 0, 1)) <= tol).all(axis=1)  # j lies along i
+    longer = (length[i] > length[j]) | ((length[i] == length[j]) & (i < j))
+    drop = np.zeros(n, bool)
+    drop[j[covered & longer]] = True
     return segs[~drop], ids[~drop]
 
 
