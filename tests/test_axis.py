@@ -9,7 +9,15 @@ from sklearn.preprocessing import StandardScaler
 from sklearn.svm import SVC
 
 from foldsense import ModelError
-from foldsense.axis import AXIS_FEATURE_NAMES, CORNER_TYPES, AxisModel, axis_candidates, segment_hausdorff, select_axes
+from foldsense.axis import (
+    AXIS_FEATURE_NAMES,
+    CORNER_TYPES,
+    AxisModel,
+    axis_candidates,
+    extend_along_outline,
+    segment_hausdorff,
+    select_axes,
+)
 from foldsense.dictionary import JUNCTION_CLASSES, N_LABELS, JunctionBeliefs, ordering_label
 from foldsense.edges import Edges
 from foldsense.junctions import FEATURE_NAMES, Junctions
@@ -157,8 +165,6 @@ def test_the_shipped_svm_loads():
 
 
 def test_an_axis_is_lengthened_along_the_fold_and_no_further():
-    from foldsense.axis import extend_along_outline
-
     # a garment of one 3 mm layer; along its top outline (y = 100) a flap doubles it from
     # x = 100 to x = 300, and the single layer's outline runs on in line with it to x = 400
     height = np.zeros((300, 500), np.float32)
@@ -172,7 +178,7 @@ def test_an_axis_is_lengthened_along_the_fold_and_no_further():
     out = extend_along_outline(height, garment, short, max_dx=350.0)
     np.testing.assert_allclose(out[:, 1], 100.0)
     assert abs(out[0, 0] - 100) <= 8 and abs(out[1, 0] - 300) <= 8
-    # an axis already spanning the fold is kept; so is one the height does not continue
+    # an axis already spanning the fold stays as it is
     full = np.array([[100.0, 100.0], [300.0, 100.0]])
     assert np.abs(extend_along_outline(height, garment, full, max_dx=350.0) - full).max() <= 8
     # where the outline turns away (the garment's corner at x = 400) the line stops
