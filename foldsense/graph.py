@@ -360,8 +360,9 @@ def _class_tables() -> np.ndarray:
 
 def triad_label_table(proba: np.ndarray) -> np.ndarray:
     """(4, 4, 4) label compatibility of a triad's edges (in its clockwise order) from the forest's
-    distribution over targets (read from its first edge): Σ_k P(k) · P(x | k)."""
-    return np.tensordot(np.asarray(proba, float), _class_tables(), axes=(0, 0))
+    distribution over targets (read from its first edge): Σ_k P(k) · P(x | k). ``proba`` may
+    also be (T, N_LABELS): then (T, 4, 4, 4), one table per triad."""
+    return np.tensordot(np.asarray(proba, float), _class_tables(), axes=(-1, 0))
 
 
 @functools.lru_cache(maxsize=64)
@@ -432,8 +433,7 @@ def build_hypothesis_graph(
     if spec.has("triads") or spec.has("continuity"):
         triads = np.asarray(triads).reshape(-1, 3)
         held = np.flatnonzero(live[triads].all(axis=1)) if len(triads) else np.zeros(0, np.int64)
-        # every live triad's table at once (one tensordot, not one per triad)
-        tables = np.tensordot(np.asarray(triad_proba, float)[held], _class_tables(), axes=(1, 0)) if len(held) else []
+        tables = triad_label_table(np.asarray(triad_proba, float)[held]) if len(held) else []  # all at once
         for t, table in zip(held.tolist(), tables):
             a, b, c = triads[t].tolist()
             table = np.maximum(table, floor * table.max())
