@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
+from .raster import grown_box
 from .types import DepthFrame, readonly
 
 __all__ = ["EdgeParams", "Edges", "detect_edges", "cluster_edge_pixels", "side_heights"]
@@ -301,12 +302,8 @@ def detect_edges(frame: DepthFrame, /, params: EdgeParams = EdgeParams()) -> Edg
     # Everything below works on the garment's bounding box, grown by the search margin and the
     # filters' reach: the same result as on the whole image, at a fraction of the pixels.
     pad = params.search_margin_px + int(np.ceil(3 * params.presmooth_sigma_px)) + params.bilateral_diameter_px + 2
-    rows = np.flatnonzero(frame.garment_mask.any(axis=1))
-    cols = np.flatnonzero(frame.garment_mask.any(axis=0))
-    h_img, w_img = frame.garment_mask.shape
-    y0, y1 = max(rows[0] - pad, 0), min(rows[-1] + pad + 1, h_img)
-    x0, x1 = max(cols[0] - pad, 0), min(cols[-1] + pad + 1, w_img)
-    box = (slice(y0, y1), slice(x0, x1))
+    box = grown_box(frame.garment_mask, pad)
+    y0, x0 = box[0].start, box[1].start
     height = np.where(frame.valid[box], frame.height[box], 0.0).astype(np.float32)
     if params.presmooth_sigma_px > 0:
         height = cv2.GaussianBlur(height, (0, 0), params.presmooth_sigma_px)

@@ -13,7 +13,7 @@ import cv2
 import numpy as np
 from scipy import ndimage
 
-from .raster import fill_holes
+from .raster import fill_holes, grown_box
 from .types import Label
 
 __all__ = [
@@ -108,13 +108,10 @@ def double_layer_flap(
     if length < 1.0 or not full.any():
         return empty
     # everything happens on the garment's bounding box (the flap lies on the garment)
-    rows, cols = np.flatnonzero(full.any(axis=1)), np.flatnonzero(full.any(axis=0))
-    pad = int(np.ceil(3 * smoothing_px)) + 1
-    y0, y1 = max(rows[0] - pad, 0), min(rows[-1] + pad + 1, full.shape[0])
-    x0, x1 = max(cols[0] - pad, 0), min(cols[-1] + pad + 1, full.shape[1])
-    garment = full[y0:y1, x0:x1]
-    h = cv2.GaussianBlur(np.nan_to_num(np.asarray(height, np.float32)[y0:y1, x0:x1]), (0, 0), smoothing_px)
-    yy, xx = np.mgrid[y0:y1, x0:x1]
+    box = grown_box(full, int(np.ceil(3 * smoothing_px)) + 1)
+    garment = full[box]
+    h = cv2.GaussianBlur(np.nan_to_num(np.asarray(height, np.float32)[box]), (0, 0), smoothing_px)
+    yy, xx = np.mgrid[box]
     rel_x, rel_y = xx - p[0], yy - p[1]
     along = (rel_x * d[0] + rel_y * d[1]) / length**2
     across = (rel_y * d[0] - rel_x * d[1]) / length  # signed distance from the axis line (pixels)
@@ -136,7 +133,7 @@ def double_layer_flap(
     attached = np.flatnonzero(counts >= min_band_share * band.sum())
     if attached.size == 0:
         return empty
-    empty[y0:y1, x0:x1] = fill_holes(np.isin(regions, attached)) & garment
+    empty[box] = fill_holes(np.isin(regions, attached)) & garment
     return empty
 
 
@@ -206,11 +203,7 @@ def snap_to_steps(
     if not layer.any():
         return layer.copy()
     # work on the flap's bounding box, grown by what the filters reach
-    rows, cols = np.flatnonzero(layer.any(axis=1)), np.flatnonzero(layer.any(axis=0))
-    pad = passes * band_px + 2 * band_px + int(np.ceil(3 * level_sigma_px)) + 1
-    y0, y1 = max(rows[0] - pad, 0), min(rows[-1] + pad + 1, layer.shape[0])
-    x0, x1 = max(cols[0] - pad, 0), min(cols[-1] + pad + 1, layer.shape[1])
-    box = (slice(y0, y1), slice(x0, x1))
+    box = grown_box(layer, passes * band_px + 2 * band_px + int(np.ceil(3 * level_sigma_px)) + 1)
     h = np.nan_to_num(np.asarray(height, np.float32)[box])
     smooth = cv2.GaussianBlur(h, (0, 0), smoothing_px)
     inside = layer[box].copy()

@@ -5,7 +5,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-__all__ = ["fill_holes"]
+__all__ = ["fill_holes", "grown_box"]
 
 
 def fill_holes(mask: np.ndarray) -> np.ndarray:
@@ -17,3 +17,13 @@ def fill_holes(mask: np.ndarray) -> np.ndarray:
     padded = np.pad(~np.asarray(mask, bool), 1, constant_values=True).astype(np.uint8)
     cv2.floodFill(padded, None, (0, 0), 2)
     return padded[1:-1, 1:-1] != 2
+
+
+def grown_box(mask: np.ndarray, pad: int) -> tuple[slice, slice]:
+    """The bounding box of a non-empty ``mask``'s pixels grown by ``pad`` on every side, cut to
+    the image: (row slice, column slice)."""
+    rows = np.flatnonzero(mask.any(axis=1))
+    cols = np.flatnonzero(mask.any(axis=0))
+    h, w = mask.shape
+    return (slice(max(rows[0] - pad, 0), min(rows[-1] + pad + 1, h)),
+            slice(max(cols[0] - pad, 0), min(cols[-1] + pad + 1, w)))
