@@ -36,7 +36,7 @@ from .errors import (
     NoGarmentError,
     NoValidDepthError,
 )
-from .raster import fill_holes
+from .raster import fill_holes, grown_box
 from .types import KINECT, DepthFrame, Intrinsics, TablePlane, readonly
 
 __all__ = [
@@ -466,6 +466,10 @@ def _segment(height: np.ndarray, valid: np.ndarray, params: DepthParams) -> np.n
     else:
         fine = np.nan_to_num(_smooth(height, params.rim_sigma_px)).astype(np.float32)
     radius = int(np.ceil(2 * params.smoothing_sigma_px))
+    # everything below stays within the coarse region or a disk's radius of it: work on its box
+    # (the same masks as on the whole image, with a third of the time on a typical frame)
+    box = grown_box(coarse, radius + 2)
+    coarse, fine = coarse[box], fine[box]
     disk = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius + 1, 2 * radius + 1))
     local_max = cv2.dilate(fine, disk)
     rim = coarse & ~cv2.erode(coarse.astype(np.uint8), disk).astype(bool)
@@ -477,7 +481,10 @@ def _segment(height: np.ndarray, valid: np.ndarray, params: DepthParams) -> np.n
     # a one-pixel opening removes spurs that speckle attaches to the outline
     mask = cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_OPEN, np.ones((3, 3), np.uint8)).astype(bool)
     mask = _largest_seeded(mask, mask)
-    return np.zeros_like(valid) if mask is None else mask
+    out = np.zeros_like(valid)
+    if mask is not None:
+        out[box] = mask
+    return out
 
 
 def _segment_coarse(height: np.ndarray, valid: np.ndarray, params: DepthParams) -> np.ndarray:
