@@ -97,8 +97,13 @@ class TablePlane:
 
     def depth(self, shape: tuple[int, int]) -> np.ndarray:
         """Depth of the table (metres) at every pixel of an image of ``shape`` (H, W)."""
-        y, x = np.mgrid[0 : shape[0], 0 : shape[1]].astype(np.float64)
-        return 1.0 / (self.a * x + self.b * y + self.c)
+        return 1.0 / self.inverse_depth(shape)
+
+    def inverse_depth(self, shape: tuple[int, int]) -> np.ndarray:
+        """Inverse depth of the table (1/m) at every pixel of an image of ``shape`` (H, W)."""
+        x = np.arange(shape[1], dtype=np.float64)[None, :]
+        y = np.arange(shape[0], dtype=np.float64)[:, None]
+        return (self.a * x + self.c) + self.b * y
 
     def height(self, depth: np.ndarray, intrinsics: Intrinsics = KINECT) -> np.ndarray:
         """Height above the plane (metres, along its normal, positive towards the camera).
@@ -107,7 +112,7 @@ class TablePlane:
         ``d·(1 - z/z_t)`` above it, d the camera's distance to the table.
         """
         _, distance = self.normal_distance(intrinsics)
-        return distance * (1.0 - depth / self.depth(depth.shape))
+        return distance * (1.0 - depth * self.inverse_depth(depth.shape))
 
     def normal_distance(self, intrinsics: Intrinsics = KINECT) -> tuple[np.ndarray, float]:
         """Unit normal ``n`` (camera frame, away from the camera) and distance ``d`` (metres)."""
