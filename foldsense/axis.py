@@ -373,7 +373,10 @@ class AxisModel:
     def decision(self, x: np.ndarray) -> np.ndarray:
         """SVM decision values (> 0: axis) of feature rows ``x`` (n, len(AXIS_FEATURE_NAMES))."""
         z = (np.asarray(x, float).reshape(-1, len(self.mean)) - self.mean) / self.scale
-        kernel = (self.gamma * z @ self.support_vectors.T + self.coef0) ** self.degree
+        base = self.gamma * z @ self.support_vectors.T + self.coef0
+        kernel = base
+        for _ in range(self.degree - 1):  # repeated products: several times faster than ** on floats
+            kernel = kernel * base
         return kernel @ self.dual_coef + self.intercept
 
     def probability(self, x: np.ndarray) -> np.ndarray:

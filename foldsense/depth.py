@@ -311,11 +311,14 @@ def fit_table_plane(
         resid = 1.0 / (coords @ best) - z
         keep = (resid > -3 * sigma) & (resid < 2 * sigma)
         a = scaled[keep]
-        best = np.linalg.solve(a.T @ a, a.T @ inv_z[keep]) / col
+        previous, best = best, np.linalg.solve(a.T @ a, a.T @ inv_z[keep]) / col
         resid = 1.0 / (coords @ best) - z
         below_half = -resid[(resid < 0) & (resid > -3 * sigma)]
+        previous_sigma = sigma
         if below_half.size > 10:
             sigma = max(1.4826 * float(np.median(below_half)), 1e-4)
+        if sigma == previous_sigma and np.allclose(best, previous, rtol=1e-12, atol=0.0):
+            break  # the same window again: the same plane
     return TablePlane(float(best[0]), float(best[1]), float(best[2]))
 
 
