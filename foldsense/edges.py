@@ -285,6 +285,25 @@ def side_heights(height: np.ndarray, segments: np.ndarray, width_px: float, gap_
     return _mean_at(height, left), _mean_at(height, right)
 
 
+def _filled(height: np.ndarray, valid: np.ndarray, sigmas_px: tuple = (2.0, 6.0, 18.0)) -> np.ndarray:
+    """``height`` (float32) with its missing pixels filled from the valid ones around them.
+
+    Normalised Gaussian convolution at growing scales; what none reaches is 0 (the table). A hole
+    left at 0 would put a depth step around every blob of missing pixels on the cloth.
+    """
+    valid = valid & np.isfinite(height)
+    out = np.where(valid, height, 0.0).astype(np.float32)
+    for sigma in sigmas_px:
+        if valid.all():
+            break
+        num = cv2.GaussianBlur(np.where(valid, out, 0.0).astype(np.float32), (0, 0), sigma)
+        den = cv2.GaussianBlur(valid.astype(np.float32), (0, 0), sigma)
+        fill = ~valid & (den > 1e-3)
+        out[fill] = num[fill] / den[fill]
+        valid = valid | fill
+    return out
+
+
 def detect_edges(frame: DepthFrame, /, params: EdgeParams = EdgeParams()) -> Edges:
     """Oriented edge segments of a prepared depth frame.
 
@@ -304,7 +323,7 @@ def detect_edges(frame: DepthFrame, /, params: EdgeParams = EdgeParams()) -> Edg
     pad = params.search_margin_px + int(np.ceil(3 * params.presmooth_sigma_px)) + params.bilateral_diameter_px + 2
     box = grown_box(frame.garment_mask, pad)
     y0, x0 = box[0].start, box[1].start
-    height = np.where(frame.valid[box], frame.height[box], 0.0).astype(np.float32)
+    height = _filled(frame.height[box], frame.valid[box])
     if params.presmooth_sigma_px > 0:
         height = cv2.GaussianBlur(height, (0, 0), params.presmooth_sigma_px)
     smooth = cv2.bilateralFilter(height, params.bilateral_diameter_px, params.bilateral_sigma_height_m, params.bilateral_sigma_space_px)

@@ -122,3 +122,19 @@ def test_a_side_with_no_reading_takes_its_masked_height():
     holed = fs.detect_edges(fs.prepare_depth(depth))
     assert np.isfinite(holed.near_height).all() and np.isfinite(holed.far_height).all()
     assert np.isfinite(holed.step).all()
+
+
+def test_missing_pixels_on_the_cloth_make_no_edges():
+    # blobs with no reading inside the box (dark or shiny cloth) are filled from around them, so
+    # the box's outline is all the edge stage finds, as without them
+    k = fs.KINECT
+    n = np.array([np.sin(np.radians(4.0)), 0.0, np.cos(np.radians(4.0))])
+    depth = fs.TablePlane.from_normal_distance(n, 0.9, k).depth((k.height, k.width)).astype(np.float32)
+    depth[150:330, 200:440] -= 0.010
+    full = detect_edges(fs.prepare_depth(depth))
+    holed_depth = depth.copy()
+    for r, c in ((190, 250), (240, 330), (290, 400), (200, 380)):
+        holed_depth[r - 6 : r + 7, c - 8 : c + 9] = np.nan  # 13×17 px holes, well inside the box
+    holed = detect_edges(fs.prepare_depth(holed_depth))
+    assert len(holed) == len(full) and holed.outline.all()
+    np.testing.assert_allclose(holed.segments, full.segments, atol=1.0)
