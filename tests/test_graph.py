@@ -111,7 +111,7 @@ def test_every_model_spec_loads_builds_and_infers():
     rng = np.random.default_rng(0)
     n = 4
     unary = rng.dirichlet(np.ones(4), size=n)
-    names = ("full", "unary_only", "no_triads", "no_closure", "no_axis_count", "no_continuity")
+    names = ("full", "fast", "unary_only", "no_triads", "no_closure", "no_axis_count", "no_continuity")
     for name in names:
         spec = load_spec(name)
         assert spec.name == name and set(spec.families) <= set(FACTOR_FAMILIES)
