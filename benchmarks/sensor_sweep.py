@@ -1,0 +1,54 @@
+"""Robustness of ``foldsense.analyze`` to the sensor: the same scenes under other sensor models.
+
+    python benchmarks/sensor_sweep.py [--n 30] [--first-seed 480100] [--method graph]
+
+One-fold scenes from training seeds (``first_seed …``; never the evaluation seeds) are rendered
+with the default sensor and with each variant below; prints, per variant, how many axes and flaps
+(IoU ≥ 0.8) were right and how many frames the pipeline refused.
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import replace
+
+import foldsense as fs
+from foldsense.evaluate import score_scene
+from foldsense.synth import SensorModel, make_scene
+
+VARIANTS = {
+    "default": SensorModel(),
+    "horizontal bands": replace(SensorModel(), band_orientation="horizontal"),
+    "no dead bands": replace(SensorModel(), dead_bands=False),
+    "noise, bands, warp x2": SensorModel().scaled(2.0),
+    "ideal sensor": SensorModel.ideal(),
+    "10 % missing pixels": replace(SensorModel(), missing_fraction=0.1),
+    "flying pixels + dropout at steps": replace(SensorModel(), flying_pixels=0.3, discontinuity_dropout=0.3),
+}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--n", type=int, default=30)
+    parser.add_argument("--first-seed", type=int, default=480_100)
+    parser.add_argument("--method", default="graph")
+    args = parser.parse_args()
+    print(f"{args.n} one-fold scenes from seed {args.first_seed}, method {args.method}")
+    print("| sensor | axes right | flaps right | refused |\n|---|---|---|---|")
+    for name, sensor in VARIANTS.items():
+        axes = flaps = refused = 0
+        for seed in range(args.first_seed, args.first_seed + args.n):
+            scene = make_scene(seed, n_folds=1, sensor=sensor)
+            try:
+                result = fs.analyze(scene.depth, n_folds=1, method=args.method)
+            except fs.FoldsenseError:
+                refused += 1
+                continue
+            outcome = score_scene(scene, result)
+            axes += outcome.axes_matched
+            flaps += outcome.flaps_correct
+        print(f"| {name} | {axes} | {flaps} | {refused} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
