@@ -127,7 +127,9 @@ class GraphSpec:
         Edges kept by the fallback's pruning step.
     prior_gap : float
         Hypotheses whose log prior lies more than this below the best one's are not solved (with
-        β = 0.05 no hypothesis more than 0.2 below won on training seeds 300,001–300,119).
+        β = 0.05 no hypothesis more than 0.2 below won on training seeds 300,001–300,119). 3
+        against 6: the same axes, flaps and ECE of P(upper) (within 0.001) on training seeds
+        400,000–400,149 (one fold) and 410,000–410,099 (two folds), the graph stage ~20 % faster.
     marginal_temperature : float
         T of the temperature scaling of the marginals, P ∝ P_graph^(1/T) per edge (the MAP is
         unchanged): the exact marginals of the graph are over-confident, its factors counting
@@ -150,7 +152,7 @@ class GraphSpec:
     bridge_frac: float = 0.15
     max_treewidth: int = 5
     max_live: int = 48
-    prior_gap: float = 6.0
+    prior_gap: float = 3.0
     marginal_temperature: float = 4.0
 
     def __post_init__(self) -> None:
