@@ -129,7 +129,8 @@ class GraphSpec:
         Hypotheses whose log prior lies more than this below the best one's are not solved (with
         β = 0.05 no hypothesis more than 0.2 below won on training seeds 300,001–300,119). 3
         against 6: the same axes, flaps and ECE of P(upper) (within 0.001) on training seeds
-        400,000–400,149 (one fold) and 410,000–410,099 (two folds), the graph stage ~20 % faster.
+        400,000–400,149 (one fold) and 410,000–410,099 (two folds), with 2.59 hypotheses solved per
+        frame instead of 3.25 (400,000–400,059).
     marginal_temperature : float
         T of the temperature scaling of the marginals, P ∝ P_graph^(1/T) per edge (the MAP is
         unchanged): the exact marginals of the graph are over-confident, its factors counting
