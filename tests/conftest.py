@@ -41,3 +41,15 @@ def polygon_mask(shape: tuple[int, int], points) -> np.ndarray:
     mask = np.zeros(shape, np.uint8)
     cv2.fillPoly(mask, [np.asarray(points, np.int32)], 1)
     return mask.astype(bool)
+
+
+def one_layer_with_flap(shape: tuple[int, int], garment_box: tuple, flap_box: tuple) -> tuple[np.ndarray, np.ndarray]:
+    """A height map (metres) of one 3 mm layer on ``garment_box`` with a 6 mm double layer on
+    ``flap_box``, plus 0.3 mm of white noise (seed 0); and the garment mask."""
+    height = np.zeros(shape, np.float32)
+    garment = np.zeros(shape, bool)
+    garment[garment_box] = True
+    height[garment] = 0.003
+    height[flap_box] = 0.006
+    height += np.random.default_rng(0).normal(0, 0.0003, shape).astype(np.float32)
+    return height, garment

@@ -22,6 +22,8 @@ from foldsense.dictionary import JUNCTION_CLASSES, N_LABELS, JunctionBeliefs, or
 from foldsense.edges import Edges
 from foldsense.junctions import FEATURE_NAMES, Junctions
 
+from .conftest import one_layer_with_flap
+
 
 def _edges(segments, outline, near=None) -> Edges:
     segs = np.asarray(segments, float)
@@ -167,13 +169,7 @@ def test_the_shipped_svm_loads():
 def test_an_axis_is_lengthened_along_the_fold_and_no_further():
     # a garment of one 3 mm layer; along its top outline (y = 100) a flap doubles it from
     # x = 100 to x = 300, and the single layer's outline runs on in line with it to x = 400
-    height = np.zeros((300, 500), np.float32)
-    garment = np.zeros((300, 500), bool)
-    garment[100:250, 50:400] = True
-    height[garment] = 0.003
-    height[100:180, 100:300] = 0.006
-    rng = np.random.default_rng(0)
-    height += rng.normal(0, 0.0003, height.shape).astype(np.float32)
+    height, garment = one_layer_with_flap((300, 500), np.s_[100:250, 50:400], np.s_[100:180, 100:300])
     short = np.array([[150.0, 100.0], [230.0, 100.0]])  # the chosen candidate: part of the fold
     out = extend_along_outline(height, garment, short, max_dx=350.0)
     np.testing.assert_allclose(out[:, 1], 100.0)

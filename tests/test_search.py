@@ -23,6 +23,8 @@ from foldsense.layers import (
 from foldsense.search import SearchParams, chain_score, layer_affinity, search_upper_layer
 from foldsense.types import Label
 
+from .conftest import one_layer_with_flap
+
 # the axis p = (0, 100) → q = (100, 100); its left as displayed (y down) is up: the flap is
 # the square above it, its outline q → (100, 40) → (0, 40) → p
 P, Q, R, S = (0.0, 100.0), (100.0, 100.0), (100.0, 40.0), (0.0, 40.0)
@@ -181,12 +183,7 @@ def test_edges_along_a_mask_rim():
 def test_a_flap_boundary_moves_onto_its_height_step_and_nowhere_else():
     # one 3 mm layer; a 6 mm flap over it on rows 100-199, columns 100-299; the mask given is the
     # flap shrunk by 3 px on every side (a polygon through edges found inside the step)
-    height = np.zeros((300, 400), np.float32)
-    garment = np.zeros((300, 400), bool)
-    garment[50:250, 50:350] = True
-    height[garment] = 0.003
-    height[100:200, 100:300] = 0.006
-    height += np.random.default_rng(0).normal(0, 0.0003, height.shape).astype(np.float32)
+    height, garment = one_layer_with_flap((300, 400), np.s_[50:250, 50:350], np.s_[100:200, 100:300])
     truth = np.zeros_like(garment)
     truth[100:200, 100:300] = True
     shrunk = np.zeros_like(garment)
