@@ -32,6 +32,7 @@ from .edges import Edges
 from .errors import ModelError
 from .junctions import Junctions
 from .modelfile import array_digest, check_digest, read_model, shipped_model_path, write_model
+from .raster import pixel_index
 
 __all__ = [
     "CORNER_TYPES",
@@ -549,8 +550,7 @@ def extend_along_outline(
     def garment_at(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         x, y = points[..., 0], points[..., 1]
         inside = (x >= 0) & (x <= w_img - 1) & (y >= 0) & (y <= h_img - 1)
-        xi = np.clip(np.round(x).astype(int), 0, w_img - 1)
-        yi = np.clip(np.round(y).astype(int), 0, h_img - 1)
+        yi, xi = pixel_index(points, garment_mask.shape)
         return yi, xi, inside & garment_mask[yi, xi]
 
     middle = p + 0.5 * d

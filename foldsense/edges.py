@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
-from .raster import grown_box
+from .raster import grown_box, pixel_index
 from .types import DepthFrame, readonly
 
 __all__ = ["EdgeParams", "Edges", "detect_edges", "cluster_edge_pixels", "side_heights"]
@@ -241,12 +241,11 @@ def _side_pixels(segments: np.ndarray, shape: tuple[int, int], width_px: float, 
     rows = max(2, int(round(width_px / 2)))
     s = gap_px + (np.arange(rows) + 0.5) / rows * width_px
     along = p[:, None, :] + t[None, :, None] * d[:, None, :]  # (N, T, 2)
-    h, w = shape
+    w = shape[1]
     out = []
     for sign in (1.0, -1.0):
         pts = along[:, :, None, :] + sign * s[None, None, :, None] * left[:, None, None, :]  # (N, T, R, 2)
-        xi = np.clip(np.round(pts[..., 0]).astype(int), 0, w - 1)
-        yi = np.clip(np.round(pts[..., 1]).astype(int), 0, h - 1)
+        yi, xi = pixel_index(pts, shape)
         out.append((yi * w + xi).reshape(len(segments), samples * rows))
     return out[0], out[1]
 

@@ -13,7 +13,7 @@ import cv2
 import numpy as np
 from scipy import ndimage
 
-from .raster import fill_holes, grown_box
+from .raster import fill_holes, grown_box, pixel_index
 from .types import Label
 
 __all__ = [
@@ -155,8 +155,7 @@ def edges_along(mask: np.ndarray, segments: np.ndarray, tol_px: float = 3.0) -> 
     dist = cv2.distanceTransform((~rim).astype(np.uint8), cv2.DIST_L2, 3)
     seg = np.asarray(segments, float)
     pts = np.stack([seg[:, 0], seg.mean(axis=1), seg[:, 1]], axis=1)  # (N, 3, 2)
-    cols = np.clip(np.round(pts[..., 0]).astype(int), 0, mask.shape[1] - 1)
-    rows = np.clip(np.round(pts[..., 1]).astype(int), 0, mask.shape[0] - 1)
+    rows, cols = pixel_index(pts, mask.shape)
     return tuple(int(i) for i in np.flatnonzero((dist[rows, cols] <= tol_px).all(axis=1)))
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-__all__ = ["fill_holes", "grown_box"]
+__all__ = ["fill_holes", "grown_box", "pixel_index"]
 
 
 def fill_holes(mask: np.ndarray) -> np.ndarray:
@@ -27,3 +27,12 @@ def grown_box(mask: np.ndarray, pad: int) -> tuple[slice, slice]:
     h, w = mask.shape
     return (slice(max(rows[0] - pad, 0), min(rows[-1] + pad + 1, h)),
             slice(max(cols[0] - pad, 0), min(cols[-1] + pad + 1, w)))
+
+
+def pixel_index(points: np.ndarray, shape: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
+    """Row and column indices of the pixels nearest to (x, y) ``points`` (any leading shape),
+    clamped to an image of ``shape`` (H, W)."""
+    points = np.asarray(points, float)
+    cols = np.clip(np.round(points[..., 0]).astype(int), 0, shape[1] - 1)
+    rows = np.clip(np.round(points[..., 1]).astype(int), 0, shape[0] - 1)
+    return rows, cols
