@@ -20,16 +20,7 @@ from .edges import EdgeParams, Edges, detect_edges
 from .errors import MethodError
 from .graph import GraphResult, infer_labels
 from .junctions import JunctionParams, Junctions, find_junctions
-from .layers import (
-    double_layer_flap,
-    edge_labels,
-    edges_along,
-    flap_polygon,
-    lower_layer,
-    mask_polygon,
-    polygon_mask,
-    snap_to_steps,
-)
+from .layers import chain_flap, double_layer_flap, edge_labels, edges_along, lower_layer, mask_polygon, snap_to_steps
 from .search import SearchParams, layer_affinity, search_upper_layer
 from .types import KINECT, DepthFrame, Intrinsics, Label, readonly
 
@@ -251,8 +242,7 @@ def analyze(
     polygons, layers = [], []
     for k, c in enumerate(chains):
         if c.found:
-            polygon = flap_polygon(axis_segments[k], c.chain, edges.segments)
-            layer = polygon_mask(polygon, frame.shape, frame.garment_mask)
+            polygon, layer = chain_flap(axis_segments[k], c.chain, edges.segments, frame.height, frame.garment_mask)
         else:
             # no chain of edges closes the flap: the double layer attached to the axis
             layer = double_layer_flap(frame.height, frame.garment_mask, axis_segments[k])
@@ -264,8 +254,9 @@ def analyze(
                     along = sorted(set(edges_along(layer, edges.segments)) - axis_now)
                     labels[along] = int(Label.UPPER)
                     marginals[along] = np.eye(len(LABEL_NAMES))[int(Label.UPPER)]
+            layer = snap_to_steps(layer, frame.height, frame.garment_mask)
         polygons.append(polygon)
-        layers.append(readonly(snap_to_steps(layer, frame.height, frame.garment_mask)))
+        layers.append(readonly(layer))
     upper_mask = np.zeros(frame.shape, bool)
     for layer in layers:
         upper_mask |= layer
@@ -324,7 +315,6 @@ def _upper_probability(frame, edges, junctions, beliefs, candidates, graph_resul
         for k in range(len(combo)):
             chain = search_upper_layer(edges, junctions, beliefs, axes, k, search_params, affinity, area, allowed=upper)
             axis = extend_along_outline(frame.height, frame.garment_mask, chain.axis_segment, edges.max_dx)
-            polygon = polygon_mask(flap_polygon(axis, chain.chain, edges.segments), frame.shape, frame.garment_mask)
-            covered |= snap_to_steps(polygon, frame.height, frame.garment_mask)
+            covered |= chain_flap(axis, chain.chain, edges.segments, frame.height, frame.garment_mask)[1]
         prob += np.float32(w) * covered
     return np.clip(prob, 0.0, 1.0)

@@ -17,8 +17,8 @@ from .raster import fill_holes, grown_box, pixel_index
 from .types import Label
 
 __all__ = [
-    "double_layer_flap", "edges_along", "flap_polygon", "mask_polygon", "polygon_mask", "edge_labels", "lower_layer",
-    "snap_to_steps",
+    "chain_flap", "double_layer_flap", "edges_along", "flap_polygon", "mask_polygon", "polygon_mask", "edge_labels",
+    "lower_layer", "snap_to_steps",
 ]
 
 
@@ -42,6 +42,36 @@ def polygon_mask(polygon: np.ndarray, shape: tuple[int, int], within: np.ndarray
         cv2.fillPoly(mask, [np.round(polygon * 16).astype(np.int32)], 1, lineType=cv2.LINE_8, shift=4)
     out = mask.astype(bool)
     return out & within if within is not None else out
+
+
+def chain_flap(
+    axis_segment: np.ndarray, chain: tuple, segments: np.ndarray, height: np.ndarray, garment_mask: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The flap a closed chain of edges bounds with its axis: polygon and mask.
+
+    The polygon (:func:`flap_polygon`) is rasterised within the garment and its boundary moved
+    onto the height steps that bound it (:func:`snap_to_steps`).
+
+    Parameters
+    ----------
+    axis_segment : (2, 2) float
+        The axis from its start p to its end q (pixels), lengthened along the outline if need be.
+    chain : tuple of int
+        The flap's edges from the axis's end back to its start.
+    segments : (N, 2, 2) float
+        Every edge's ends (pixels).
+    height : (H, W) float
+        Height above the table (metres), NaN where unknown.
+    garment_mask : (H, W) bool
+
+    Returns
+    -------
+    polygon : (V, 2) float
+    mask : (H, W) bool
+    """
+    polygon = flap_polygon(axis_segment, chain, segments)
+    mask = polygon_mask(polygon, garment_mask.shape, garment_mask)
+    return polygon, snap_to_steps(mask, height, garment_mask)
 
 
 def edge_labels(n_edges: int, outline: np.ndarray, axes: list, chains: list) -> np.ndarray:

@@ -11,6 +11,7 @@ from foldsense.dictionary import N_LABELS, JunctionBeliefs, same_layer_positions
 from foldsense.edges import Edges
 from foldsense.junctions import FEATURE_NAMES, Junctions
 from foldsense.layers import (
+    chain_flap,
     double_layer_flap,
     edge_labels,
     edges_along,
@@ -108,6 +109,23 @@ def test_polygon_closure_to_masks():
     labels = edge_labels(4, edges.outline, [chain.axis_edges], [chain.chain])
     assert labels.tolist() == [Label.AXIS, Label.UPPER, Label.UPPER, Label.UPPER]
     assert flap_polygon(chain.axis_segment, (), edges.segments).shape == (0, 2)
+
+
+def test_a_closed_chain_gives_the_flap_snapped_onto_its_height_step():
+    edges, junctions, beliefs, axes = _setup()
+    chain = search_upper_layer(edges, junctions, beliefs, axes)
+    # the flap's cloth ends 3 px beyond the detected top edge (y = 40) and lies on the lower layer
+    # below the axis (y = 100)
+    flap_box = (slice(37, 101), slice(0, 101))
+    height, garment = one_layer_with_flap((200, 200), (slice(37, 161), slice(0, 101)), flap_box)
+    polygon, flap = chain_flap(chain.axis_segment, chain.chain, edges.segments, height, garment)
+    assert polygon.shape == (8, 2)
+    raw = polygon_mask(polygon, garment.shape, garment)
+    assert not raw[37:40].any()  # the polygon through the edges stops short of the step
+    truth = np.zeros_like(garment)
+    truth[flap_box] = True
+    assert (flap & truth).sum() / (flap | truth).sum() > 0.98
+    assert not (flap & ~garment).any()
 
 
 def test_with_several_closures_the_best_scoring_chain_wins_over_the_first_found():
