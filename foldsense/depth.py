@@ -13,7 +13,10 @@ Kinect-type frames add column banding of a few millimetres and a slightly warped
 ``DepthParams.remove_bands`` and ``remove_warp`` the band offsets (jumps between adjacent columns, or rows,
 that run across the whole image) and a robust quadratic surface through the table pixels are
 subtracted from the height map before the garment is segmented by hysteresis thresholding at
-multiples of the measured noise.
+multiples of the measured noise. A mask that reaches the image's border is segmented again with
+the low threshold at the table's upper tail before the frame is refused: with the camera square
+to the table the sensor's quantisation levels lie on it in patches that a threshold from the
+noise alone lets the garment's region run over.
 """
 
 from __future__ import annotations
@@ -510,6 +513,48 @@ def _segment_coarse(height: np.ndarray, valid: np.ndarray, params: DepthParams) 
     return full & valid
 
 
+def _mirrored_tail(smooth: np.ndarray, table: np.ndarray, q: float) -> float:
+    """The smoothed ``table``'s upper ``100 - q`` percentile as its lower ``q`` one mirrored about
+    its median (metres): the table below the cloth is never raised by it, so its lower tail is
+    clean."""
+    values = _thinned(smooth[table & np.isfinite(smooth)])
+    if values.size < 100:
+        return 0.0
+    median, low = np.percentile(values, [50.0, q])
+    return float(2.0 * median - low)
+
+
+def _upper_tail(smooth: np.ndarray, valid: np.ndarray, params: DepthParams, q: float) -> float:
+    """The upper ``100 - q`` percentile (metres) of the smoothed height on the table more than
+    15 px from any pixel standing ``params.min_high_m`` above it."""
+    clear = np.nan_to_num(smooth) > params.min_high_m
+    table = valid & np.isfinite(smooth) & ~cv2.dilate(clear.astype(np.uint8), np.ones((31, 31), np.uint8)).astype(bool)
+    values = _thinned(smooth[table])
+    return float(np.percentile(values, 100.0 - q)) if values.size >= 100 else 0.0
+
+
+def _segment_off_the_border(height: np.ndarray, valid: np.ndarray, mask: np.ndarray, params: DepthParams) -> np.ndarray | None:
+    """A garment mask clear of the border and the dead bands, for a ``mask`` that reaches them; None if there is none.
+
+    The region may have leaked over the table to the border rather than the garment reaching
+    it: with the camera square to the table (or no noise to dither them) the sensor's
+    quantisation levels lie on the table in patches, whose upper tail the noise estimate (from
+    the lower half) does not see. The garment is segmented again with the low threshold at the
+    table's upper tail, ever further out: first mirrored from its lower tail, then (the table's
+    levels skewed above the fitted plane) read off the table away from where the cloth stands
+    clear of it. A garment that does reach the border reaches it at every threshold.
+    """
+    smooth = _smooth(height, params.smoothing_sigma_px)
+    tails = [_mirrored_tail(smooth, valid & ~mask, q) for q in (1.0, 0.3, 0.1)]
+    tails += [_upper_tail(smooth, valid, params, q) for q in (1.0, 0.3, 0.1)]
+    for tail in tails:
+        strict = _segment(height, valid, replace(params, min_low_m=max(params.min_low_m, tail)))
+        contact, outline_length = _border_contact(strict, valid)
+        if int(strict.sum()) >= params.min_garment_area_px and contact <= params.max_border_contact * outline_length:
+            return strict
+    return None
+
+
 def _largest_seeded(region: np.ndarray, seeds: np.ndarray) -> np.ndarray | None:
     """The largest 8-connected component of ``region`` that contains a ``seeds`` pixel."""
     n, labels, stats, _ = cv2.connectedComponentsWithStats(region.astype(np.uint8), connectivity=8)
@@ -622,6 +667,13 @@ def prepare_depth(
             f"(need {params.min_garment_area_px}); table noise {noise * 1e3:.2f} mm"
         )
     contact, outline_length = _border_contact(mask, valid)
+    if contact > params.max_border_contact * outline_length:
+        strict = _segment_off_the_border(height, valid, mask, params)
+        if strict is not None:
+            mask = strict
+            contact, outline_length = _border_contact(mask, valid)
+            grown = cv2.dilate(mask.astype(np.uint8), np.ones((7, 7), np.uint8)).astype(bool)
+            noise = _robust_sigma(height[valid & ~grown])
     if contact > params.max_border_contact * outline_length:
         raise GarmentTouchesBorderError(
             f"the garment touches the image border or the sensor's dead band along {contact} of its "

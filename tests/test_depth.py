@@ -103,6 +103,16 @@ def test_garment_cut_by_the_image_border():
         fs.prepare_depth(depth)
 
 
+def test_table_patches_leading_to_the_border_do_not_refuse_the_garment():
+    # with the camera square to the table, the sensor's quantisation levels lie on it in
+    # patches above the plane; on this scene (training seed) they carried the first mask from the
+    # garment to the image's border, and the frame was refused as cut by it
+    scene = make_scene(480_226, n_folds=1, tilt_max_deg=0.0)
+    frame = fs.prepare_depth(scene.depth)
+    truth = scene.garment_mask
+    assert (frame.garment_mask & truth).sum() / (frame.garment_mask | truth).sum() > 0.95
+
+
 def test_garment_cut_by_the_dead_band():
     depth = _table_with_box(0.01, box=(20, 150, 300, 330))
     depth[:, :25] = np.nan  # a dead band that reaches into the garment
