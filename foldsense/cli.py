@@ -201,7 +201,18 @@ def main(argv: list[str] | None = None) -> int:
 
                 graph_config = GraphTrainingConfig(scenes=args.scenes,
                                                    first_seed=300_000 if args.first_seed is None else args.first_seed)
-                edge_model = train_edge_model(graph_config, out, progress=args.progress)
+                # the edge features read the forests and the SVM: those in the model folder when it has them
+                dictionary = axis_model = None
+                if (out / "dictionary_all.npz").is_file():
+                    from .dictionary import JunctionDictionary
+
+                    dictionary = JunctionDictionary.load(out)
+                if (out / "axis_svm.npz").is_file():
+                    from .axis import AxisModel
+
+                    axis_model = AxisModel.load(out / "axis_svm.npz")
+                edge_model = train_edge_model(graph_config, out, progress=args.progress, dictionary=dictionary,
+                                              axis_model=axis_model)
                 print(f"edge classifier: {edge_model.metadata['edges']} edges, training accuracy "
                       f"{edge_model.metadata['train_accuracy']:.3f} -> {out}")
         elif args.command == "sensor-stats":

@@ -202,6 +202,9 @@ class AxisTrainingConfig:
         SVM regularisation values tried by 5-fold cross-validation grouped by scene.
     degree : int
         The polynomial kernel's degree (the paper's 5).
+    coef0 : float
+        The kernel's independent term, ``(gamma ⟨x, y⟩ + coef0)^degree``: with 0 (scikit-learn's
+        default) the kernel holds the degree-5 products alone and no term of lower degree.
     match_frac : float
         A candidate is a true axis when its Hausdorff distance to one is at most this fraction of
         the garment's horizontal extent (the evaluation's criterion).
@@ -210,8 +213,9 @@ class AxisTrainingConfig:
 
     scenes: int = 300
     first_seed: int = 100_000
-    c_grid: tuple = (0.1, 1.0, 10.0)
+    c_grid: tuple = (0.0001, 0.001, 0.01, 0.1, 1.0)
     degree: int = 5
+    coef0: float = 1.0
     match_frac: float = 0.07
     seed: int = 0
 
@@ -278,7 +282,7 @@ def train_axis_model(
     if len(np.unique(samples.y)) < 2:
         raise ValueError("the training scenes gave no axis candidates of both kinds")
     # Platt probabilities by a sigmoid fitted on held-out folds (what SVC(probability=True) did)
-    svm = CalibratedClassifierCV(SVC(kernel="poly", degree=config.degree, class_weight="balanced"),
+    svm = CalibratedClassifierCV(SVC(kernel="poly", degree=config.degree, coef0=config.coef0, class_weight="balanced"),
                                  method="sigmoid", ensemble=False, cv=5)
     pipe = make_pipeline(StandardScaler(), svm)
     search = GridSearchCV(pipe, {"calibratedclassifiercv__estimator__C": list(config.c_grid)}, scoring="f1",
@@ -330,18 +334,19 @@ class GraphTrainingConfig:
         _check_training_seeds(self.first_seed, self.scenes)
 
 
-def collect_edge_samples(seeds, *, progress: bool = True):
-    """Edge features, true labels and the true label pairs of junction links, one scene per seed."""
+def collect_edge_samples(seeds, *, progress: bool = True, dictionary=None, axis_model=None):
+    """Edge features, true labels and the true label pairs of junction links, one scene per seed
+    (``dictionary`` and ``axis_model`` read the junctions and rank the axes; default: the shipped ones)."""
     from .axis import axis_candidates, select_axes
     from .graph import edge_features
     from .search import layer_affinity
     from .truth import match_edges
 
     xs, ys, pair_labels = [], [], []
-    for scene, _, edges, junctions, beliefs in _analysed_scenes(seeds, progress):
+    for scene, _, edges, junctions, beliefs in _analysed_scenes(seeds, progress, dictionary):
         if len(edges) == 0:
             continue
-        axes = select_axes(axis_candidates(edges, junctions, beliefs), None)
+        axes = select_axes(axis_candidates(edges, junctions, beliefs), None, axis_model)
         affinity = layer_affinity(junctions, beliefs)
         label = match_edges(edges, scene).label.astype(np.int64)
         xs.append(edge_features(edges, junctions, affinity, axes))
@@ -355,14 +360,18 @@ def collect_edge_samples(seeds, *, progress: bool = True):
 
 
 def train_edge_model(config: GraphTrainingConfig = GraphTrainingConfig(), out_dir: str | Path | None = None, *,
-                     progress: bool = True):
-    """Fit the unary edge classifier and the continuity table; optionally save them."""
+                     progress: bool = True, dictionary=None, axis_model=None):
+    """Fit the unary edge classifier and the continuity table; optionally save them.
+
+    ``dictionary`` and ``axis_model``: the models the edge features read (default: the shipped ones).
+    """
     from sklearn.linear_model import LogisticRegression
     from sklearn.preprocessing import StandardScaler
 
     from .graph import EDGE_MODEL_FILE, EdgeUnaryModel
 
-    x, y, pairs = collect_edge_samples(range(config.first_seed, config.first_seed + config.scenes), progress=progress)
+    x, y, pairs = collect_edge_samples(range(config.first_seed, config.first_seed + config.scenes), progress=progress,
+                                       dictionary=dictionary, axis_model=axis_model)
     scaler = StandardScaler().fit(x)
     clf = LogisticRegression(C=config.c, max_iter=2000).fit(scaler.transform(x), y)
     if list(clf.classes_) != [0, 1, 2, 3]:

@@ -113,13 +113,14 @@ def test_hausdorff_of_segments():
     assert segment_hausdorff([(0, 0), (10, 0)], [(0, 3), (14, 3)]) == pytest.approx(5.0)  # (14, 3) to (10, 0)
 
 
-@pytest.fixture(scope="module")
-def packed():
+@pytest.fixture(scope="module", params=[0.0, 1.0], ids=["coef0=0", "coef0=1"])
+def packed(request):
     rng = np.random.default_rng(0)
     x = rng.normal(size=(300, len(AXIS_FEATURE_NAMES)))
     y = (x[:, 0] + 0.5 * x[:, 1] > 0.3).astype(int)
     scaler = StandardScaler().fit(x)
-    svm = CalibratedClassifierCV(SVC(kernel="poly", degree=5, C=1.0), method="sigmoid", ensemble=False, cv=3)
+    svm = CalibratedClassifierCV(SVC(kernel="poly", degree=5, C=1.0, coef0=request.param), method="sigmoid",
+                                 ensemble=False, cv=3)
     svm.fit(scaler.transform(x), y)
     return AxisModel.from_sklearn(scaler, svm, {"note": "test"}), scaler, svm, x
 
@@ -127,6 +128,16 @@ def packed():
 def test_packed_svm_gives_scikit_learns_probabilities(packed):
     model, scaler, svm, x = packed
     np.testing.assert_allclose(model.probability(x), svm.predict_proba(scaler.transform(x))[:, 1], atol=1e-8)
+
+
+def test_shipped_svm_is_the_training_configs():
+    from foldsense.training import AxisTrainingConfig
+
+    model, config = AxisModel.default(), AxisTrainingConfig()
+    # (gamma <x, y> + 1)^5 holds every product of degree up to 5; with coef0 = 0 only those of degree 5
+    assert model.degree == config.degree == 5 and model.coef0 == config.coef0 == 1.0
+    assert model.metadata["training_config"]["coef0"] == config.coef0
+    assert model.metadata["best_C"] in config.c_grid
 
 
 def test_svm_file_round_trip_and_tamper(packed, tmp_path):
