@@ -24,6 +24,12 @@ VARIANTS = {
     "ideal sensor": SensorModel.ideal(),
     "10 % missing pixels": replace(SensorModel(), missing_fraction=0.1),
     "flying pixels + dropout at steps": replace(SensorModel(), flying_pixels=0.3, discontinuity_dropout=0.3),
+    # one artefact of the default sensor taken away at a time
+    "no noise": replace(SensorModel(), noise=False),
+    "no quantisation": replace(SensorModel(), quantisation=False, output_resolution_m=0.0),
+    "no banding": replace(SensorModel(), banding=False),
+    "no table warp": replace(SensorModel(), table_warp=False),
+    "no lateral blur": replace(SensorModel(), lateral_blur_px=0.0),
 }
 
 

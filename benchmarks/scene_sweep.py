@@ -1,0 +1,58 @@
+"""Robustness of ``foldsense.analyze`` to the scene: one drawing parameter changed at a time.
+
+    python benchmarks/scene_sweep.py [--n 60] [--first-seed 480200] [--method dfs]
+
+One-fold scenes from training seeds (``first_seed …``; never the evaluation seeds) drawn with the
+default :class:`~foldsense.synth.SceneConfig` and with each variant below; prints, per variant, how
+many axes and flaps (IoU ≥ 0.8) were right and how many frames the pipeline refused. A variant
+that draws fewer random numbers (no hems, say) draws other garments from the same seeds, so
+compare rows over enough scenes.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import foldsense as fs
+from foldsense.evaluate import score_scene
+from foldsense.synth import make_scene
+
+VARIANTS = {
+    "default": {},
+    "camera 0.55-0.70 m": {"distance_range": (0.55, 0.70)},
+    "camera 1.0-1.3 m": {"distance_range": (1.0, 1.3)},
+    "camera square to the table": {"tilt_max_deg": 0.0},
+    "towels only": {"garment_types": ("towel",)},
+    "no wrinkles": {"wrinkles": 0.0},
+    "wrinkles x2": {"wrinkles": 2.0},
+    "no hems, trims or pockets": {"hems": False, "trims": False, "pocket_probability": 0.0},
+    "small flaps (0.1-0.25)": {"flap_fraction": (0.1, 0.25)},
+    "large flaps (0.5-0.8)": {"flap_fraction": (0.5, 0.8)},
+}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--n", type=int, default=60)
+    parser.add_argument("--first-seed", type=int, default=480_200)
+    parser.add_argument("--method", default="dfs")
+    args = parser.parse_args()
+    print(f"{args.n} one-fold scenes from seed {args.first_seed}, method {args.method}")
+    print("| scene | axes right | flaps right | refused |\n|---|---|---|---|")
+    for name, overrides in VARIANTS.items():
+        axes = flaps = refused = 0
+        for seed in range(args.first_seed, args.first_seed + args.n):
+            scene = make_scene(seed, n_folds=1, **overrides)
+            try:
+                result = fs.analyze(scene.depth, n_folds=1, method=args.method, intrinsics=scene.intrinsics)
+            except fs.FoldsenseError:
+                refused += 1
+                continue
+            outcome = score_scene(scene, result)
+            axes += outcome.axes_matched
+            flaps += outcome.flaps_correct
+        print(f"| {name} | {axes} | {flaps} | {refused} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
