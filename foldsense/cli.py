@@ -114,6 +114,17 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _models_in(folder: Path) -> tuple:
+    """The junction dictionary and the axis SVM in a model folder (None for what it lacks: the
+    shipped model stands in), so that each model is trained on the output of the ones before it."""
+    from .axis import AXIS_MODEL_FILE, AxisModel
+    from .dictionary import FOREST_FILES, JunctionDictionary
+
+    dictionary = JunctionDictionary.load(folder) if all((folder / f).is_file() for f in FOREST_FILES.values()) else None
+    axis_model = AxisModel.load(folder / AXIS_MODEL_FILE) if (folder / AXIS_MODEL_FILE).is_file() else None
+    return dictionary, axis_model
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; returns the exit status (0 ok, 2 bad input)."""
     args = build_parser().parse_args(argv)
@@ -188,11 +199,7 @@ def main(argv: list[str] | None = None) -> int:
                 # the SVM reads the forests' output, so it is trained after them, on other seeds
                 axis_config = AxisTrainingConfig(scenes=args.scenes, seed=args.seed,
                                                  first_seed=100_000 if args.first_seed is None else args.first_seed)
-                dictionary = None
-                if args.what == "all" or args.out is not None:
-                    from .dictionary import JunctionDictionary
-
-                    dictionary = JunctionDictionary.load(out) if (out / "dictionary_all.npz").is_file() else None
+                dictionary, _ = _models_in(out)
                 model = train_axis_model(axis_config, out, progress=args.progress, dictionary=dictionary)
                 print(f"axis SVM: C = {model.metadata['best_C']}, cross-validated F1 {model.metadata['cv_f1']:.3f}, "
                       f"{model.metadata['candidates']} candidates ({model.metadata['true_axes']} axes) -> {out}")
@@ -201,16 +208,8 @@ def main(argv: list[str] | None = None) -> int:
 
                 graph_config = GraphTrainingConfig(scenes=args.scenes,
                                                    first_seed=300_000 if args.first_seed is None else args.first_seed)
-                # the edge features read the forests and the SVM: those in the model folder when it has them
-                dictionary = axis_model = None
-                if (out / "dictionary_all.npz").is_file():
-                    from .dictionary import JunctionDictionary
-
-                    dictionary = JunctionDictionary.load(out)
-                if (out / "axis_svm.npz").is_file():
-                    from .axis import AxisModel
-
-                    axis_model = AxisModel.load(out / "axis_svm.npz")
+                # the edge features read the forests and the SVM
+                dictionary, axis_model = _models_in(out)
                 edge_model = train_edge_model(graph_config, out, progress=args.progress, dictionary=dictionary,
                                               axis_model=axis_model)
                 print(f"edge classifier: {edge_model.metadata['edges']} edges, training accuracy "

@@ -72,3 +72,18 @@ def test_module_entry_point():
 
     done = subprocess.run([sys.executable, "-m", "foldsense", "--version"], capture_output=True, text=True, check=True)
     assert done.stdout.startswith("foldsense ")
+
+
+def test_train_all_into_a_folder_chains_its_own_models(tmp_path, capsys):
+    # a small run: each model is trained on the output of the ones before it, read from the folder
+    args = ["train", "--what", "all", "--scenes", "12", "--trees", "4", "--max-depth", "6", "--out", str(tmp_path),
+            "--no-progress"]
+    assert cli.main(args) == 0
+    out = capsys.readouterr().out
+    assert "axis SVM" in out and "edge classifier" in out
+    assert sorted(p.name for p in tmp_path.glob("*.npz")) == [
+        "axis_svm.npz", "dictionary_all.npz", "dictionary_outline.npz", "edge_unary.npz"]
+    dictionary, axis_model = cli._models_in(tmp_path)
+    assert dictionary.all_junctions.n_trees == 4 and dictionary.all_junctions.metadata["training_config"]["scenes"] == 12
+    assert axis_model.coef0 == 1.0 and axis_model.metadata["training_config"]["scenes"] == 12
+    assert cli._models_in(tmp_path / "empty") == (None, None)
