@@ -12,7 +12,7 @@ again). An **axis candidate** is a run of consecutive outline edges that
 The paper states rules 1–2 as "arrow-1 or L" / "arrow-2 or L" with the axis drawn horizontally;
 here the orientation of the edges (the garment on their left) fixes which end is which, and the
 arrow's own reading names its axis edge, so the rule holds whatever the chirality convention.
-Candidates are ranked by an SVM (polynomial kernel of degree 5, Platt probabilities) on the
+Candidates are ranked by an SVM (polynomial kernel of degree 5, (γ⟨x, y⟩ + 1)^5, Platt probabilities) on the
 paper's four features (:data:`AXIS_FEATURE_NAMES`). With a known number of folds k the top k are
 taken; with an unknown number every candidate is classified on its own. Candidates sharing an
 edge with a better one are dropped.
