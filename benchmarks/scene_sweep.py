@@ -13,9 +13,7 @@ from __future__ import annotations
 
 import argparse
 
-import foldsense as fs
-from foldsense.evaluate import score_scene
-from foldsense.synth import make_scene
+from _sweep import print_sweep
 
 VARIANTS = {
     "default": {},
@@ -37,21 +35,7 @@ def main() -> None:
     parser.add_argument("--first-seed", type=int, default=480_200)
     parser.add_argument("--method", default="dfs")
     args = parser.parse_args()
-    print(f"{args.n} one-fold scenes from seed {args.first_seed}, method {args.method}")
-    print("| scene | axes right | flaps right | refused |\n|---|---|---|---|")
-    for name, overrides in VARIANTS.items():
-        axes = flaps = refused = 0
-        for seed in range(args.first_seed, args.first_seed + args.n):
-            scene = make_scene(seed, n_folds=1, **overrides)
-            try:
-                result = fs.analyze(scene.depth, n_folds=1, method=args.method, intrinsics=scene.intrinsics)
-            except fs.FoldsenseError:
-                refused += 1
-                continue
-            outcome = score_scene(scene, result)
-            axes += outcome.axes_matched
-            flaps += outcome.flaps_correct
-        print(f"| {name} | {axes} | {flaps} | {refused} |", flush=True)
+    print_sweep(VARIANTS, n=args.n, first_seed=args.first_seed, method=args.method, what="scene")
 
 
 if __name__ == "__main__":

@@ -12,9 +12,9 @@ from __future__ import annotations
 import argparse
 from dataclasses import replace
 
-import foldsense as fs
-from foldsense.evaluate import score_scene
-from foldsense.synth import SensorModel, make_scene
+from _sweep import print_sweep
+
+from foldsense.synth import SensorModel
 
 VARIANTS = {
     "default": SensorModel(),
@@ -39,21 +39,8 @@ def main() -> None:
     parser.add_argument("--first-seed", type=int, default=480_100)
     parser.add_argument("--method", default="graph")
     args = parser.parse_args()
-    print(f"{args.n} one-fold scenes from seed {args.first_seed}, method {args.method}")
-    print("| sensor | axes right | flaps right | refused |\n|---|---|---|---|")
-    for name, sensor in VARIANTS.items():
-        axes = flaps = refused = 0
-        for seed in range(args.first_seed, args.first_seed + args.n):
-            scene = make_scene(seed, n_folds=1, sensor=sensor)
-            try:
-                result = fs.analyze(scene.depth, n_folds=1, method=args.method)
-            except fs.FoldsenseError:
-                refused += 1
-                continue
-            outcome = score_scene(scene, result)
-            axes += outcome.axes_matched
-            flaps += outcome.flaps_correct
-        print(f"| {name} | {axes} | {flaps} | {refused} |", flush=True)
+    print_sweep({name: {"sensor": sensor} for name, sensor in VARIANTS.items()}, n=args.n,
+                first_seed=args.first_seed, method=args.method, what="sensor")
 
 
 if __name__ == "__main__":
