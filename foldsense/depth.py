@@ -513,28 +513,29 @@ def _segment_coarse(height: np.ndarray, valid: np.ndarray, params: DepthParams) 
     return full & valid
 
 
-def _mirrored_tail(smooth: np.ndarray, table: np.ndarray, q: float) -> float:
-    """The smoothed ``table``'s upper ``100 - q`` percentile as its lower ``q`` one mirrored about
-    its median (metres): the table below the cloth is never raised by it, so its lower tail is
-    clean."""
-    values = _thinned(smooth[table & np.isfinite(smooth)])
-    if values.size < 100:
-        return 0.0
-    median, low = np.percentile(values, [50.0, q])
-    return float(2.0 * median - low)
+def _table_tails(smooth: np.ndarray, valid: np.ndarray, mask: np.ndarray, params: DepthParams, qs: tuple):
+    """Candidate upper tails of the smoothed table (metres), for each ``q`` in ``qs`` in turn.
 
-
-def _upper_tail(smooth: np.ndarray, valid: np.ndarray, params: DepthParams, q: float) -> float:
-    """The upper ``100 - q`` percentile (metres) of the smoothed height on the table more than
-    15 px from any pixel standing ``params.min_high_m`` above it."""
+    First its upper ``100 - q`` percentile as its lower ``q`` one mirrored about its median, off
+    ``mask`` (the table under the cloth is never raised by it, so its lower tail is clean); then
+    the upper ``100 - q`` percentile read directly on the table more than 15 px from any pixel
+    standing ``params.min_high_m`` above it. 0 where too few pixels are left.
+    """
+    finite = np.isfinite(smooth)
+    values = _thinned(smooth[valid & ~mask & finite])
+    median = float(np.percentile(values, 50.0)) if values.size >= 100 else 0.0
+    for q in qs:
+        yield float(2.0 * median - np.percentile(values, q)) if values.size >= 100 else 0.0
     clear = np.nan_to_num(smooth) > params.min_high_m
-    table = valid & np.isfinite(smooth) & ~cv2.dilate(clear.astype(np.uint8), np.ones((31, 31), np.uint8)).astype(bool)
+    table = valid & finite & ~cv2.dilate(clear.astype(np.uint8), np.ones((31, 31), np.uint8)).astype(bool)
     values = _thinned(smooth[table])
-    return float(np.percentile(values, 100.0 - q)) if values.size >= 100 else 0.0
+    for q in qs:
+        yield float(np.percentile(values, 100.0 - q)) if values.size >= 100 else 0.0
 
 
-def _segment_off_the_border(height: np.ndarray, valid: np.ndarray, mask: np.ndarray, params: DepthParams) -> np.ndarray | None:
-    """A garment mask clear of the border and the dead bands, for a ``mask`` that reaches them; None if there is none.
+def _segment_off_the_border(height: np.ndarray, valid: np.ndarray, mask: np.ndarray, params: DepthParams) -> tuple | None:
+    """A garment mask clear of the border and the dead bands, for a ``mask`` that reaches them,
+    with its :func:`_border_contact`; None if there is none.
 
     The region may have leaked over the table to the border rather than the garment reaching
     it: with the camera square to the table (or no noise to dither them) the sensor's
@@ -545,14 +546,18 @@ def _segment_off_the_border(height: np.ndarray, valid: np.ndarray, mask: np.ndar
     clear of it. A garment that does reach the border reaches it at every threshold.
     """
     smooth = _smooth(height, params.smoothing_sigma_px)
-    tails = [_mirrored_tail(smooth, valid & ~mask, q) for q in (1.0, 0.3, 0.1)]
-    tails += [_upper_tail(smooth, valid, params, q) for q in (1.0, 0.3, 0.1)]
-    for tail in tails:
+    for tail in _table_tails(smooth, valid, mask, params, (1.0, 0.3, 0.1)):
         strict = _segment(height, valid, replace(params, min_low_m=max(params.min_low_m, tail)))
         contact, outline_length = _border_contact(strict, valid)
         if int(strict.sum()) >= params.min_garment_area_px and contact <= params.max_border_contact * outline_length:
-            return strict
+            return strict, contact, outline_length
     return None
+
+
+def _table_noise(height: np.ndarray, valid: np.ndarray, mask: np.ndarray) -> float:
+    """Robust sigma of the height (metres) on the table more than 3 px from the garment."""
+    grown = cv2.dilate(mask.astype(np.uint8), np.ones((7, 7), np.uint8)).astype(bool)
+    return _robust_sigma(height[valid & ~grown])
 
 
 def _largest_seeded(region: np.ndarray, seeds: np.ndarray) -> np.ndarray | None:
@@ -658,8 +663,7 @@ def prepare_depth(
     elif params.remove_bands:
         mask = _segment(height, valid, params)
 
-    grown = cv2.dilate(mask.astype(np.uint8), np.ones((7, 7), np.uint8)).astype(bool)
-    noise = _robust_sigma(height[valid & ~grown])
+    noise = _table_noise(height, valid, mask)
     area = int(mask.sum())
     if area < params.min_garment_area_px:
         raise NoGarmentError(
@@ -668,12 +672,10 @@ def prepare_depth(
         )
     contact, outline_length = _border_contact(mask, valid)
     if contact > params.max_border_contact * outline_length:
-        strict = _segment_off_the_border(height, valid, mask, params)
-        if strict is not None:
-            mask = strict
-            contact, outline_length = _border_contact(mask, valid)
-            grown = cv2.dilate(mask.astype(np.uint8), np.ones((7, 7), np.uint8)).astype(bool)
-            noise = _robust_sigma(height[valid & ~grown])
+        retry = _segment_off_the_border(height, valid, mask, params)
+        if retry is not None:
+            mask, contact, outline_length = retry
+            noise = _table_noise(height, valid, mask)
     if contact > params.max_border_contact * outline_length:
         raise GarmentTouchesBorderError(
             f"the garment touches the image border or the sensor's dead band along {contact} of its "
