@@ -328,7 +328,7 @@ def fit_table_plane(
 def _smooth(values: np.ndarray, sigma_px: float) -> np.ndarray:
     """Gaussian smoothing that ignores NaN (normalised convolution); NaN only where no support."""
     valid = np.isfinite(values)
-    filled = np.where(valid, values, 0.0).astype(np.float32)
+    filled = np.where(valid, values, np.float32(0.0)).astype(np.float32, copy=False)
     weight = valid.astype(np.float32)
     num = cv2.GaussianBlur(filled, (0, 0), sigma_px, borderType=cv2.BORDER_REPLICATE)
     den = cv2.GaussianBlur(weight, (0, 0), sigma_px, borderType=cv2.BORDER_REPLICATE)
@@ -404,8 +404,10 @@ def _band_profile(height: np.ndarray, valid: np.ndarray, axis: int, jump_m: floa
     return profile - np.median(profile)
 
 
-def _quadratic_surface(height: np.ndarray, table: np.ndarray, stride: int = 8) -> np.ndarray:
-    """Robust quadratic surface in (x, y) through ``height`` on ``table`` pixels.
+def _quadratic_coefficients(height: np.ndarray, table: np.ndarray, stride: int = 8) -> np.ndarray | None:
+    """Robust quadratic surface in (x, y) through ``height`` on ``table`` pixels: its six
+    coefficients over (1, x, y, x², xy, y²) with x, y scaled to [-0.5, 0.5); None with too
+    few table pixels.
 
     Refitted with the same asymmetric window as the plane: cloth the table mask missed only
     ever lies above the surface.
@@ -413,7 +415,7 @@ def _quadratic_surface(height: np.ndarray, table: np.ndarray, stride: int = 8) -
     h, w = height.shape
     ys, xs = np.nonzero(table[::stride, ::stride])
     if ys.size < 12:
-        return np.zeros_like(height)
+        return None
     ys, xs = ys * stride, xs * stride
     x, y = xs / w - 0.5, ys / h - 0.5
     basis = np.stack([np.ones_like(x), x, y, x * x, x * y, y * y], axis=1)
@@ -430,10 +432,39 @@ def _quadratic_surface(height: np.ndarray, table: np.ndarray, stride: int = 8) -
         # normal equations: the basis is scaled to [-0.5, 0.5], so they are well conditioned, and
         # a 6×6 solve is ~10× faster than lstsq on the tall matrix
         coef = np.linalg.solve(b.T @ b, b.T @ values[keep])
-    gx = (np.arange(w, dtype=np.float32) / w - 0.5)[None, :]
-    gy = (np.arange(h, dtype=np.float32) / h - 0.5)[:, None]
-    c = coef.astype(np.float32)
+    return coef.astype(np.float32)
+
+
+def _surface(coef: np.ndarray | None, shape: tuple[int, int], rows=None, cols=None) -> np.ndarray:
+    """The quadratic surface ``coef`` on the whole (H, W) grid, or at pixels (``rows``, ``cols``)
+    only (the same float32 values as the grid's there)."""
+    h, w = shape
+    if coef is None:
+        return np.zeros(shape if rows is None else np.shape(rows), np.float32)
+    gx = np.arange(w, dtype=np.float32) / w - np.float32(0.5)
+    gy = np.arange(h, dtype=np.float32) / h - np.float32(0.5)
+    if rows is None:
+        gx, gy = gx[None, :], gy[:, None]
+    else:
+        gx, gy = gx[cols], gy[rows]
+    c = coef
     return (c[0] + c[1] * gx + c[3] * gx * gx) + gy * (c[2] + c[4] * gx + c[5] * gy)
+
+
+def _quadratic_surface(height: np.ndarray, table: np.ndarray, stride: int = 8) -> np.ndarray:
+    """:func:`_quadratic_coefficients` evaluated on the whole grid (zero with too few pixels)."""
+    return _surface(_quadratic_coefficients(height, table, stride), height.shape)
+
+
+def _flattened_sigma(height: np.ndarray, table: np.ndarray) -> float:
+    """``_robust_sigma((height - _quadratic_surface(height, table))[table])``, evaluating the
+    surface only at the (thinned) table pixels the sigma reads."""
+    idx = np.flatnonzero(table)
+    idx = idx[np.isfinite(height.ravel()[idx])]
+    idx = _thinned(idx)
+    rows, cols = np.divmod(idx, height.shape[1])
+    values = height.ravel()[idx] - _surface(_quadratic_coefficients(height, table), height.shape, rows, cols)
+    return _robust_sigma(values)
 
 
 def _lower_sigma(values: np.ndarray, valid: np.ndarray) -> float:
@@ -462,7 +493,7 @@ def _segment(height: np.ndarray, valid: np.ndarray, params: DepthParams) -> np.n
     sigma = _lower_sigma(smooth, finite)
     high = max(params.k_high * sigma, params.min_high_m)
     low = max(params.k_low * sigma, params.min_low_m)
-    filled = np.where(finite, smooth, 0.0).astype(np.float32)
+    filled = np.where(finite, smooth, np.float32(0.0)).astype(np.float32, copy=False)
     coarse = _largest_seeded(finite & (filled > low), finite & (filled > high))
     if coarse is None:
         return np.zeros_like(valid)
@@ -644,14 +675,14 @@ def prepare_depth(
         for axis, orientation in ((0, "vertical"), (1, "horizontal")):
             if params.band_orientation in (orientation, "both"):
                 profile = _band_profile(height, table, axis, jump)
+                if not profile.any():
+                    continue
                 corrected = height - (profile[None, :] if axis == 0 else profile[:, None])
                 # Keep the correction only if it makes the table flatter (when the first mask
                 # missed the garment, its own edges can pose as band edges). Between its edges
                 # the sawtooth climbs back, so both are compared after taking out a smooth
                 # surface, as the warp removal below will.
-                before = height - _quadratic_surface(height, table)
-                after = corrected - _quadratic_surface(corrected, table)
-                if _robust_sigma(after[table]) < _robust_sigma(before[table]):
+                if _flattened_sigma(corrected, table) < _flattened_sigma(height, table):
                     height = corrected
     if params.remove_warp:
         # the first pass reuses the mask found before the bands were removed: what is left of

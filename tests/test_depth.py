@@ -267,3 +267,20 @@ def test_real_frame_tilts(real_dir):
     # the pants' table slopes by ~0.5 mm per pixel (README): a tilt of about 10°; the polo's is nearly flat
     assert tilts[0] == pytest.approx(10.4, abs=0.5)
     assert tilts[1] == pytest.approx(1.7, abs=0.5)
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_flattened_sigma_reads_the_same_values_as_the_whole_surface(dtype):
+    """The band check's sigma evaluates the quadratic surface only at the pixels it reads: the
+    same number as subtracting the surface on the whole grid."""
+    from foldsense.depth import _flattened_sigma, _quadratic_surface, _robust_sigma
+
+    rng = np.random.default_rng(3)
+    yy, xx = np.mgrid[0:240, 0:320]
+    height = (1e-3 * (xx / 320.0) ** 2 - 2e-3 * (yy / 240.0) + rng.normal(0, 5e-4, xx.shape)).astype(dtype)
+    height[100:140, 50:300] += 0.01  # "cloth" the table mask leaves out
+    height[rng.random(xx.shape) < 0.05] = np.nan
+    table = np.isfinite(height) & ~((yy >= 95) & (yy < 145))
+    expected = _robust_sigma((height - _quadratic_surface(height, table))[table])
+    assert _flattened_sigma(height, table) == expected
+    assert 4e-4 < expected < 6e-4
