@@ -245,7 +245,8 @@ def analyze(
             polygon, layer = chain_flap(axis_segments[k], c.chain, edges.segments, frame.height, frame.garment_mask)
         else:
             # no chain of edges closes the flap: the double layer attached to the axis
-            layer = double_layer_flap(frame.height, frame.garment_mask, axis_segments[k])
+            layer = snap_to_steps(double_layer_flap(frame.height, frame.garment_mask, axis_segments[k]),
+                                  frame.height, frame.garment_mask)
             polygon = mask_polygon(layer)
             if layer.any():
                 flap_sources[k] = "height"
@@ -254,7 +255,6 @@ def analyze(
                     along = sorted(set(edges_along(layer, edges.segments)) - axis_now)
                     labels[along] = int(Label.UPPER)
                     marginals[along] = np.eye(len(LABEL_NAMES))[int(Label.UPPER)]
-            layer = snap_to_steps(layer, frame.height, frame.garment_mask)
         polygons.append(polygon)
         layers.append(readonly(layer))
     upper_mask = np.zeros(frame.shape, bool)

@@ -165,13 +165,16 @@ def test_the_double_layer_attached_to_the_axis_is_the_flap():
     height, garment, flap = _folded_rectangle(np.random.default_rng(3))
     found = double_layer_flap(height, garment, np.array([[20.0, 120.0], [100.0, 120.0]]))
     iou = (found & flap).sum() / (found | flap).sum()
-    assert iou > 0.93
+    assert iou > 0.85  # the smoothing rounds the flap's corners off ...
+    snapped = snap_to_steps(found, height, garment)  # ... and analyze puts them back on the steps
+    assert (snapped & flap).sum() / (snapped | flap).sum() > 0.98
     assert not found[30:51, 140:171].any()  # the pocket is double too, but not attached
     # the axis's direction does not matter, nor do missing readings
     height[70:75, 50:55] = np.nan
     again = double_layer_flap(height, garment, np.array([[100.0, 120.0], [20.0, 120.0]]))
-    assert (again & flap).sum() / (again | flap).sum() > 0.93
-    polygon = mask_polygon(found)
+    assert (again & flap).sum() / (again | flap).sum() > 0.85
+    assert np.array_equal(again, double_layer_flap(height, garment, np.array([[20.0, 120.0], [100.0, 120.0]])))
+    polygon = mask_polygon(snapped)
     assert polygon.shape[1] == 2 and 4 <= len(polygon) <= 12
     assert abs(polygon[:, 0].min() - 20) <= 2 and abs(polygon[:, 1].min() - 60) <= 3
 
