@@ -199,7 +199,7 @@ def as_depth_metres(depth: np.ndarray, /, *, depth_scale: float = DEPTH_SCALE_MM
     n_valid = int(valid.sum())
     if n_valid == 0:
         raise NoValidDepthError("depth image has no valid reading (all 0, NaN or inf)")
-    median = float(np.median(metres[valid]))
+    median = float(np.median(_thinned(metres[valid])))  # a plausibility check: a sample will do
     if median > _MAX_PLAUSIBLE_DEPTH_M:
         hint = " (float input is read as metres: pass uint16 millimetres or divide by 1000)" if arr.dtype.kind == "f" else ""
         raise DepthValueError(f"median depth {median:.1f} m is implausible for a table-top scene{hint}")
@@ -308,10 +308,11 @@ def fit_table_plane(
     best = planes[np.argmax(inliers - params.ransac_below_penalty * below)]
 
     sigma = t / 2
-    col = np.maximum(np.abs(coords).max(axis=0), 1.0)  # columns scaled to ≤ 1: normal equations are safe
+    # columns scaled to ≤ 1 (coordinates are never negative): the normal equations are safe
+    col = np.maximum(np.array([coords[:, 0].max(), coords[:, 1].max(), 1.0]), 1.0)
     scaled = coords / col
+    resid = 1.0 / (coords @ best) - z
     for _ in range(6):
-        resid = 1.0 / (coords @ best) - z
         keep = (resid > -3 * sigma) & (resid < 2 * sigma)
         a = scaled[keep]
         previous, best = best, np.linalg.solve(a.T @ a, a.T @ inv_z[keep]) / col
@@ -593,19 +594,21 @@ def _table_noise(height: np.ndarray, valid: np.ndarray, mask: np.ndarray) -> flo
 
 def _largest_seeded(region: np.ndarray, seeds: np.ndarray) -> np.ndarray | None:
     """The largest 8-connected component of ``region`` that contains a ``seeds`` pixel."""
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(region.astype(np.uint8), connectivity=8)
+    # the areas by one bincount: OpenCV's statistics cost 4× the labelling on a noisy table
+    n, labels = cv2.connectedComponents(region.astype(np.uint8), connectivity=8)
     seeded = np.bincount(labels[seeds & region], minlength=n)[:n] > 0
     seeded[0] = False
     if not seeded.any():
         return None
-    return labels == int(np.argmax(np.where(seeded, stats[:, cv2.CC_STAT_AREA], -1)))
+    area = np.bincount(labels.ravel(), minlength=n)
+    return labels == int(np.argmax(np.where(seeded, area, -1)))
 
 
 def _outside_region(valid: np.ndarray) -> np.ndarray:
     """The image border ring plus every missing pixel connected to it (the sensor's dead bands)."""
     border = np.zeros_like(valid)
     border[0, :] = border[-1, :] = border[:, 0] = border[:, -1] = True
-    labels, _ = ndimage.label(~valid, structure=np.ones((3, 3)))
+    _, labels = cv2.connectedComponents((~valid).astype(np.uint8), connectivity=8)
     touching = np.unique(labels[border & ~valid])
     return border | np.isin(labels, touching[touching > 0])
 
