@@ -115,6 +115,17 @@ MODEL_FORMAT_VERSION = 1
 _ARRAYS = ("feature", "threshold", "left", "right", "roots", "leaf_index", "leaf_value", "classes")
 
 
+def _tree_depth(left: np.ndarray, right: np.ndarray, roots: np.ndarray) -> int:
+    """The most splits on any root-to-leaf path of the packed trees."""
+    depth, level = 0, np.asarray(roots, np.int64)
+    while True:
+        level = level[left[level] >= 0]
+        if level.size == 0:
+            return depth
+        level = np.concatenate([left[level], right[level]])
+        depth += 1
+
+
 @dataclass(frozen=True, slots=True, eq=False)
 class PackedForest:
     """A fitted random forest as flat arrays: safe to store, fast to evaluate on small batches.
@@ -157,14 +168,23 @@ class PackedForest:
     feature_names: tuple = FEATURE_NAMES
     _child: np.ndarray = field(init=False, repr=False, compare=False)
     _split_feature: np.ndarray = field(init=False, repr=False, compare=False)
+    _split_threshold: np.ndarray = field(init=False, repr=False, compare=False)
+    _depth: int = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if tuple(self.feature_names) not in (FEATURE_NAMES, PAPER_FEATURE_NAMES):
             raise ModelError(f"a forest over features {list(self.feature_names)} is not one this foldsense computes")
         object.__setattr__(self, "feature_names", tuple(self.feature_names))
-        # children interleaved (left, right) and leaves' features clamped to 0, for the traversal
-        object.__setattr__(self, "_child", np.stack([self.left, self.right], axis=1).ravel().astype(np.intp))
+        # for the traversal: children interleaved (left, right), a leaf its own child on both
+        # sides (and never split: feature 0 against +inf), so that a row that has reached its
+        # leaf stays there and every step is the same few gathers for all rows and trees
+        leaf = self.feature < 0
+        own = np.arange(len(self.feature))
+        child = np.stack([np.where(leaf, own, self.left), np.where(leaf, own, self.right)], axis=1)
+        object.__setattr__(self, "_child", child.ravel().astype(np.intp))
         object.__setattr__(self, "_split_feature", np.maximum(self.feature, 0).astype(np.intp))
+        object.__setattr__(self, "_split_threshold", np.where(leaf, np.inf, self.threshold).astype(np.float64))
+        object.__setattr__(self, "_depth", _tree_depth(self.left, self.right, self.roots))
 
     @classmethod
     def from_sklearn(
@@ -216,13 +236,9 @@ class PackedForest:
         node = np.tile(self.roots.astype(np.intp), (n, 1))
         row_start = (np.arange(n) * x.shape[1])[:, None]
         flat = x.ravel()
-        is_leaf = self.feature < 0
-        while True:
-            at_leaf = is_leaf[node]
-            if at_leaf.all():
-                break
-            go_right = flat[row_start + self._split_feature[node]] > self.threshold[node]
-            node = np.where(at_leaf, node, self._child[2 * node + go_right])
+        for _ in range(self._depth):
+            go_right = flat[row_start + self._split_feature[node]] > self._split_threshold[node]
+            node = self._child[2 * node + go_right]
         return self.leaf_value[self.leaf_index[node]].mean(axis=1)
 
     # --- files ---
