@@ -246,7 +246,7 @@ def snap_to_steps(
 
     def level(ring: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         weight = cv2.blur(ring.astype(np.float32), window)
-        total = cv2.blur(np.where(ring, h, 0.0).astype(np.float32), window)
+        total = cv2.blur(np.where(ring, h, np.float32(0.0)), window)
         return total / np.maximum(weight, 1e-6), weight
 
     for _ in range(passes):
