@@ -14,8 +14,9 @@ here the orientation of the edges (the garment on their left) fixes which end is
 arrow's own reading names its axis edge, so the rule holds whatever the chirality convention.
 Candidates are ranked by an SVM (polynomial kernel of degree 5, (γ⟨x, y⟩ + 1)^5, Platt probabilities) on the
 paper's four features (:data:`AXIS_FEATURE_NAMES`). With a known number of folds k the top k are
-taken; with an unknown number every candidate is classified on its own. Candidates sharing an
-edge with a better one are dropped.
+taken; with an unknown number every candidate is classified on its own. A candidate that is
+another reading of a better one (sharing an outline edge with it, or lying along its line within
+0.05·max_dx) is dropped.
 """
 
 from __future__ import annotations
@@ -194,6 +195,8 @@ class AxisCandidates:
     features : (A, 4) float64
         :data:`AXIS_FEATURE_NAMES`.
     corners : CornerReading
+    max_dx : float
+        The garment's horizontal extent (pixels), the scale of :meth:`same_axis`; 0 when unknown.
     """
 
     edges: tuple
@@ -202,9 +205,20 @@ class AxisCandidates:
     segment: np.ndarray
     features: np.ndarray
     corners: CornerReading
+    max_dx: float = 0.0
 
     def __len__(self) -> int:
         return len(self.edges)
+
+    def same_axis(self, i: int, j: int, tol_frac: float = 0.05) -> bool:
+        """Whether candidates i and j are two readings of one fold: they share an outline edge
+        (runs ending at different corners of the same outline), or their segments lie within
+        ``tol_frac·max_dx`` of each other end to end (symmetric Hausdorff distance; one fold
+        detected as two runs, e.g. either side of a break in its outline). Two folds cannot share
+        a line, so at most one of them is an axis."""
+        if set(self.edges[i]) & set(self.edges[j]):
+            return True
+        return self.max_dx > 0 and segment_hausdorff(self.segment[i], self.segment[j]) < tol_frac * self.max_dx
 
 
 def axis_candidates(
@@ -258,7 +272,7 @@ def axis_candidates(
     starts_a, ends_a = np.asarray(starts, np.int64), np.asarray(ends, np.int64)
     segment = np.asarray(segs, float).reshape(-1, 2, 2)
     features = _axis_features(edges, reading, runs, starts_a, ends_a, segment)
-    return AxisCandidates(tuple(runs), starts_a, ends_a, segment, features, reading)
+    return AxisCandidates(tuple(runs), starts_a, ends_a, segment, features, reading, float(edges.max_dx))
 
 
 def _axis_features(edges, reading, runs, starts, ends, segment) -> np.ndarray:
@@ -468,8 +482,8 @@ def select_axes(candidates: AxisCandidates, n_folds: int | None = None, model: A
     candidates : AxisCandidates
     n_folds : int or None
         Known number of folds: the ``n_folds`` most probable candidates; None: every candidate
-        the SVM calls an axis (probability above 0.5). Either way a candidate sharing an edge
-        with a more probable chosen one is skipped.
+        the SVM calls an axis (probability above 0.5). Either way a candidate that is another
+        reading of a more probable chosen one (:meth:`AxisCandidates.same_axis`) is skipped.
     model : AxisModel, optional
         Defaults to the SVM shipped with the package.
     """
@@ -478,17 +492,14 @@ def select_axes(candidates: AxisCandidates, n_folds: int | None = None, model: A
     model = model or AxisModel.default()
     p = model.probability(candidates.features) if len(candidates) else np.zeros(0)
     chosen: list[int] = []
-    used: set[int] = set()
     for i in np.argsort(-p, kind="stable"):
         if n_folds is not None and len(chosen) >= n_folds:
             break
         if n_folds is None and p[i] <= 0.5:
             break
-        run = set(candidates.edges[i])
-        if run & used:
+        if any(candidates.same_axis(int(i), j) for j in chosen):
             continue
         chosen.append(int(i))
-        used |= run
     return Axes(np.asarray(chosen, np.int64), p, candidates)
 
 

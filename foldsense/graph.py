@@ -705,20 +705,18 @@ class GraphResult:
 def _hypotheses(axes: Axes, n_folds: int | None, spec: GraphSpec) -> tuple[list, np.ndarray]:
     """Candidate sets to condition on, and the log prior of each.
 
-    The pool is the ``spec.hypotheses`` most probable candidates that share no edge with a more
-    probable one: overlapping candidates are variants of one axis (runs ending at different
-    corners of the same outline), which cannot be chosen together, so a pool of them would leave
+    The pool is the ``spec.hypotheses`` most probable candidates none of which is another reading
+    of a more probable one (:meth:`AxisCandidates.same_axis`: runs sharing an edge, or lying along
+    one line): such variants of one axis cannot be chosen together, so a pool of them would leave
     no second axis to combine with.
     """
     cand = axes.candidates
     p = np.clip(axes.probability, 1e-4, 1 - 1e-4)
-    top, used = [], set()
+    top = []
     for i in np.argsort(-p, kind="stable"):
-        run = set(cand.edges[int(i)])
-        if run & used:
+        if any(cand.same_axis(int(i), j) for j in top):
             continue
         top.append(int(i))
-        used |= run
         if len(top) >= spec.hypotheses:
             break
     sizes = [n_folds] if (n_folds is not None and spec.has("axis_count")) else [0, 1, 2]

@@ -171,6 +171,34 @@ def test_known_count_takes_the_best_and_unknown_thresholds(packed):
         select_axes(cand, -1, model)
 
 
+class _FixedProbability:
+    """An axis model that calls the candidates' probabilities what it is told."""
+
+    def __init__(self, p):
+        self.p = np.asarray(p, float)
+
+    def probability(self, features):
+        return self.p[: len(features)]
+
+
+def test_two_readings_of_one_fold_line_are_one_axis():
+    """Two runs along the same line (no edge in common, e.g. either side of a break in the fold's
+    outline) are one fold: the second axis is the next candidate off that line."""
+    from foldsense.axis import AxisCandidates
+
+    segments = np.array([[[0, 0], [100, 0]], [[1, 2], [99, 2]], [[0, 60], [100, 60]]], float)
+    reading = axis_candidates(_edges(RECT, [True] * 4), _junctions(RECT_CORNERS), _beliefs([])).corners
+    cand = AxisCandidates(((0,), (4,), (2,)), np.zeros(3, np.int64), np.zeros(3, np.int64), segments,
+                          np.zeros((3, len(AXIS_FEATURE_NAMES))), reading, max_dx=100.0)
+    assert cand.same_axis(0, 1) and not cand.same_axis(0, 2) and not cand.same_axis(1, 2)
+    model = _FixedProbability([0.9, 0.8, 0.7])
+    assert select_axes(cand, 2, model).chosen.tolist() == [0, 2]
+    assert select_axes(cand, None, model).chosen.tolist() == [0, 2]
+    # without the garment's scale only shared edges make two candidates one axis
+    unscaled = AxisCandidates(cand.edges, cand.start_corner, cand.end_corner, segments, cand.features, reading)
+    assert select_axes(unscaled, 2, model).chosen.tolist() == [0, 1]
+
+
 def test_the_shipped_svm_loads():
     model = AxisModel.default()
     assert model.degree == 5 and model.support_vectors.shape[1] == len(AXIS_FEATURE_NAMES)
