@@ -26,6 +26,7 @@ VARIANTS = {
     "no hems, trims or pockets": {"hems": False, "trims": False, "pocket_probability": 0.0},
     "small flaps (0.1-0.25)": {"flap_fraction": (0.1, 0.25)},
     "large flaps (0.5-0.8)": {"flap_fraction": (0.5, 0.8)},
+    "half folds (0.47-0.53)": {"flap_fraction": (0.47, 0.53)},
 }
 
 
