@@ -27,6 +27,7 @@ The found chain plus the axis closes the flap's polygon (:mod:`foldsense.layers`
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -164,28 +165,31 @@ def upper_layer_ends(axes: Axes, k: int, junctions: Junctions) -> tuple[int, int
 def _crosses_path(points: list, new_pts: list, tol_px: float = 3.0) -> bool:
     """Whether the polyline ``points`` extended by ``new_pts`` intersects itself.
 
-    Each new piece is tested against every older, non-adjacent piece at once; two pieces cross
-    when they meet more than ``tol_px`` from all four of their ends (detected ends meeting at a
-    junction overshoot each other by a pixel or two; such touches are no self-intersection).
+    Each new piece is tested against every older, non-adjacent piece; two pieces cross when they
+    meet more than ``tol_px`` from all four of their ends (detected ends meeting at a junction
+    overshoot each other by a pixel or two; such touches are no self-intersection). Plain float
+    arithmetic: a chain holds at most a few dozen points, where NumPy's per-call overhead cost
+    4-12x more (the search calls this for every edge it pushes).
     """
-    full = np.asarray(points + new_pts, float)
-    n_old = len(points)
-    for k in range(max(n_old - 1, 0), len(full) - 1):
-        if k < 2:
-            continue
-        p1, p2 = full[k], full[k + 1]
-        q1, q2 = full[: k - 1], full[1:k]  # pieces m = 0 … k-2
-        r, d = p2 - p1, q2 - q1
-        denom = r[0] * d[:, 1] - r[1] * d[:, 0]
-        w = q1 - p1
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t = (w[:, 0] * d[:, 1] - w[:, 1] * d[:, 0]) / denom
-            u = (w[:, 0] * r[1] - w[:, 1] * r[0]) / denom
-        et = tol_px / max(float(np.hypot(*r)), 1e-9)
-        eu = tol_px / np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-9)
-        hit = (np.abs(denom) >= 1e-12) & (t > et) & (t < 1 - et) & (u > eu) & (u < 1 - eu)
-        if hit.any():
-            return True
+    full = [(float(x), float(y)) for x, y in points] + [(float(x), float(y)) for x, y in new_pts]
+    for k in range(max(len(points) - 1, 2), len(full) - 1):
+        p1x, p1y = full[k]
+        r0, r1 = full[k + 1][0] - p1x, full[k + 1][1] - p1y
+        et = tol_px / max(math.hypot(r0, r1), 1e-9)
+        for m in range(k - 1):  # the older pieces m = 0 … k-2
+            q1x, q1y = full[m]
+            d0, d1 = full[m + 1][0] - q1x, full[m + 1][1] - q1y
+            denom = r0 * d1 - r1 * d0
+            if abs(denom) < 1e-12:
+                continue
+            w0, w1 = q1x - p1x, q1y - p1y
+            t = (w0 * d1 - w1 * d0) / denom
+            if not et < t < 1 - et:
+                continue
+            u = (w0 * r1 - w1 * r0) / denom
+            eu = tol_px / max(math.hypot(d0, d1), 1e-9)
+            if eu < u < 1 - eu:
+                return True
     return False
 
 
@@ -239,8 +243,10 @@ def search_upper_layer(
     if goal < 0:
         close = params.open_close_frac * edges.max_dx
 
+    end_to_axis_start = np.hypot(*(seg[:, 1] - p_axis).T) if len(seg) else np.zeros(0)
+
     def closes(i: int) -> bool:
-        return i == goal or float(np.hypot(*(seg[i, 1] - p_axis))) < close
+        return i == goal or end_to_axis_start[i] < close
 
     gap = end_to_start_gaps(edges)
     bridge = params.bridge_frac * edges.max_dx
