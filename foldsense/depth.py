@@ -170,6 +170,11 @@ def as_depth_metres(depth: np.ndarray, /, *, depth_scale: float = DEPTH_SCALE_MM
     ------
     DepthDtypeError, DepthShapeError, EmptyDepthError, DepthValueError, NoValidDepthError
     """
+    return _metres_and_median(depth, depth_scale)[0]
+
+
+def _metres_and_median(depth: np.ndarray, depth_scale: float) -> tuple[np.ndarray, np.ndarray, float]:
+    """:func:`as_depth_metres`, with its valid-pixel mask and the median depth of a sample of them."""
     arr = np.asarray(depth)
     if arr.dtype == bool or not (np.issubdtype(arr.dtype, np.integer) or np.issubdtype(arr.dtype, np.floating)):
         raise DepthDtypeError(
@@ -203,7 +208,7 @@ def as_depth_metres(depth: np.ndarray, /, *, depth_scale: float = DEPTH_SCALE_MM
     if median > _MAX_PLAUSIBLE_DEPTH_M:
         hint = " (float input is read as metres: pass uint16 millimetres or divide by 1000)" if arr.dtype.kind == "f" else ""
         raise DepthValueError(f"median depth {median:.1f} m is implausible for a table-top scene{hint}")
-    return metres
+    return metres, valid, median
 
 
 def load_depth(path: str | Path, /, *, depth_scale: float = DEPTH_SCALE_MM, key: str = "depth") -> np.ndarray:
@@ -541,7 +546,7 @@ def _segment_coarse(height: np.ndarray, valid: np.ndarray, params: DepthParams) 
     half = replace(params, smoothing_sigma_px=params.smoothing_sigma_px / 2, rim_sigma_px=params.rim_sigma_px / 2)
     mask = _segment(small, count > 0, half)
     full = np.zeros((h, w), bool)
-    full[: 2 * h2, : 2 * w2] = np.repeat(np.repeat(mask, 2, axis=0), 2, axis=1)
+    full[: 2 * h2, : 2 * w2] = cv2.resize(mask.astype(np.uint8), (2 * w2, 2 * h2), interpolation=cv2.INTER_NEAREST) > 0
     return full & valid
 
 
@@ -609,8 +614,10 @@ def _outside_region(valid: np.ndarray) -> np.ndarray:
     border = np.zeros_like(valid)
     border[0, :] = border[-1, :] = border[:, 0] = border[:, -1] = True
     _, labels = cv2.connectedComponents((~valid).astype(np.uint8), connectivity=8)
-    touching = np.unique(labels[border & ~valid])
-    return border | np.isin(labels, touching[touching > 0])
+    touching = np.zeros(int(labels.max()) + 1, bool)
+    touching[labels[border & ~valid]] = True
+    touching[0] = False  # the valid pixels
+    return border | touching[labels]
 
 
 def _border_contact(mask: np.ndarray, valid: np.ndarray) -> tuple[int, int]:
@@ -659,8 +666,7 @@ def prepare_depth(
     GarmentTouchesBorderError
         The garment reaches the image border or the sensor's dead band.
     """
-    metres = as_depth_metres(depth, depth_scale=depth_scale)
-    valid = np.isfinite(metres)
+    metres, valid, median_depth = _metres_and_median(depth, depth_scale)
     if valid.mean() < params.min_valid_fraction:
         raise NoValidDepthError(
             f"only {valid.mean():.1%} of pixels have a reading (need {params.min_valid_fraction:.0%})"
@@ -673,7 +679,7 @@ def prepare_depth(
         # band edges cross the whole image, so they show on the table above and below the
         # garment; the garment's own edges are kept out of the estimate
         table = valid & ~cv2.dilate(mask.astype(np.uint8), np.ones((15, 15), np.uint8)).astype(bool)
-        step = params.quantisation_step * float(np.median(_thinned(metres[valid]))) ** 2
+        step = params.quantisation_step * median_depth**2
         jump = max(params.band_jump_m, params.band_jump_steps * step)
         for axis, orientation in ((0, "vertical"), (1, "horizontal")):
             if params.band_orientation in (orientation, "both"):

@@ -252,7 +252,11 @@ def _side_pixels(segments: np.ndarray, shape: tuple[int, int], width_px: float, 
 
 def _mean_at(values: np.ndarray, pixels: np.ndarray) -> np.ndarray:
     """Mean of ``values`` over each row of flat ``pixels``, skipping NaN (NaN if none is left)."""
-    vals = values.ravel()[pixels]
+    return _row_means(values.ravel()[pixels])
+
+
+def _row_means(vals: np.ndarray) -> np.ndarray:
+    """Mean of each row of sampled values, skipping NaN (NaN if none is left)."""
     good = np.isfinite(vals)
     count = good.sum(axis=1)
     total = np.where(good, vals, 0.0).sum(axis=1)
@@ -352,17 +356,20 @@ def detect_edges(frame: DepthFrame, /, params: EdgeParams = EdgeParams()) -> Edg
     # the side rectangles are sampled once; orienting a segment only swaps its two sides
     px_left, px_right = _side_pixels(segs, frame.height.shape, params.side_width_px, params.side_gap_px, 12)
 
-    def near_far(values: np.ndarray, flip: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        left, right = _mean_at(values, px_left), _mean_at(values, px_right)
+    # every value is read at the sampled pixels only (the same numbers as on whole images)
+    height, on_cloth, garment = frame.height.ravel(), (frame.garment_mask & frame.valid).ravel(), frame.garment_mask.ravel()
+
+    def near_far(at, flip: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        left, right = _row_means(at(px_left)), _row_means(at(px_right))
         return np.where(flip, right, left), np.where(flip, left, right)
 
-    left, right = _mean_at(frame.height, px_left), _mean_at(frame.height, px_right)
+    left, right = _row_means(height[px_left]), _row_means(height[px_right])
     flip = np.nan_to_num(left, nan=-np.inf) < np.nan_to_num(right, nan=-np.inf)
     segs[flip] = segs[flip][:, ::-1]
-    near, far = near_far(frame.height, flip)
-    near_m, far_m = near_far(np.where(frame.garment_mask & frame.valid, frame.height, 0.0), flip)
+    near, far = near_far(lambda px: height[px], flip)
+    near_m, far_m = near_far(lambda px: np.where(on_cloth[px], height[px], 0.0), flip)
     near, far = np.where(np.isfinite(near), near, near_m), np.where(np.isfinite(far), far, far_m)
-    on_garment = near_far(frame.garment_mask.astype(np.float64), flip)[1]
+    on_garment = near_far(lambda px: garment[px].astype(np.float64), flip)[1]
     outline = on_garment <= 1.0 - params.outline_table_fraction
     return Edges(
         segments=readonly(segs),
