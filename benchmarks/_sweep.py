@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import argparse
+
 import foldsense as fs
 from foldsense.evaluate import score_scene
 from foldsense.synth import make_scene
@@ -25,3 +27,14 @@ def print_sweep(variants: dict, *, n: int, first_seed: int, method: str, what: s
             axes += outcome.axes_matched
             flaps += outcome.flaps_correct
         print(f"| {name} | {axes} | {flaps} | {refused} |", flush=True)
+
+
+def sweep_main(variants: dict, *, what: str, n: int, first_seed: int, method: str) -> None:
+    """The sweeps' command line: ``--n``, ``--first-seed`` and ``--method`` (defaults as given),
+    then :func:`print_sweep` over ``variants``."""
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--n", type=int, default=n)
+    parser.add_argument("--first-seed", type=int, default=first_seed)
+    parser.add_argument("--method", default=method)
+    args = parser.parse_args()
+    print_sweep(variants, n=args.n, first_seed=args.first_seed, method=args.method, what=what)

@@ -11,9 +11,7 @@ compare rows over enough scenes.
 
 from __future__ import annotations
 
-import argparse
-
-from _sweep import print_sweep
+from _sweep import sweep_main
 
 VARIANTS = {
     "default": {},
@@ -31,12 +29,7 @@ VARIANTS = {
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--n", type=int, default=60)
-    parser.add_argument("--first-seed", type=int, default=480_200)
-    parser.add_argument("--method", default="dfs")
-    args = parser.parse_args()
-    print_sweep(VARIANTS, n=args.n, first_seed=args.first_seed, method=args.method, what="scene")
+    sweep_main(VARIANTS, what="scene", n=60, first_seed=480_200, method="dfs")
 
 
 if __name__ == "__main__":

@@ -9,10 +9,9 @@ with the default sensor and with each variant below; prints, per variant, how ma
 
 from __future__ import annotations
 
-import argparse
 from dataclasses import replace
 
-from _sweep import print_sweep
+from _sweep import sweep_main
 
 from foldsense.synth import SensorModel
 
@@ -34,13 +33,8 @@ VARIANTS = {
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--n", type=int, default=30)
-    parser.add_argument("--first-seed", type=int, default=480_100)
-    parser.add_argument("--method", default="graph")
-    args = parser.parse_args()
-    print_sweep({name: {"sensor": sensor} for name, sensor in VARIANTS.items()}, n=args.n,
-                first_seed=args.first_seed, method=args.method, what="sensor")
+    sweep_main({name: {"sensor": sensor} for name, sensor in VARIANTS.items()}, what="sensor", n=30,
+               first_seed=480_100, method="graph")
 
 
 if __name__ == "__main__":

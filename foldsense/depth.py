@@ -453,8 +453,8 @@ def _surface(coef: np.ndarray | None, shape: tuple[int, int], rows=None, cols=No
         gx, gy = gx[None, :], gy[:, None]
     else:
         gx, gy = gx[cols], gy[rows]
-    c = coef
-    return (c[0] + c[1] * gx + c[3] * gx * gx) + gy * (c[2] + c[4] * gx + c[5] * gy)
+    c0, c1, c2, c3, c4, c5 = coef
+    return (c0 + c1 * gx + c3 * gx * gx) + gy * (c2 + c4 * gx + c5 * gy)
 
 
 def _quadratic_surface(height: np.ndarray, table: np.ndarray, stride: int = 8) -> np.ndarray:
@@ -483,7 +483,7 @@ def _lower_sigma(values: np.ndarray, valid: np.ndarray) -> float:
     return 1.4826 * float(np.median(-below)) if below.size > 10 else 0.0
 
 
-def _segment(height: np.ndarray, valid: np.ndarray, params: DepthParams) -> np.ndarray:
+def _segment(height: np.ndarray, valid: np.ndarray, params: DepthParams, smooth: np.ndarray | None = None) -> np.ndarray:
     """Garment mask by hysteresis on the smoothed height map.
 
     The region is found on a strongly smoothed map (the sensor's noise is correlated over a
@@ -494,7 +494,8 @@ def _segment(height: np.ndarray, valid: np.ndarray, params: DepthParams) -> np.n
     outline back within a pixel or two of the step whatever the cloth's thickness, and cuts the necks by which table noise clings to the garment. Inside the rim,
     wrinkles and hems standing above the cloth do not punch holes.
     """
-    smooth = _smooth(height, params.smoothing_sigma_px)
+    if smooth is None:  # ``_smooth(height, params.smoothing_sigma_px)``, when the caller has it
+        smooth = _smooth(height, params.smoothing_sigma_px)
     finite = np.isfinite(smooth)
     sigma = _lower_sigma(smooth, finite)
     high = max(params.k_high * sigma, params.min_high_m)
@@ -584,7 +585,7 @@ def _segment_off_the_border(height: np.ndarray, valid: np.ndarray, mask: np.ndar
     """
     smooth = _smooth(height, params.smoothing_sigma_px)
     for tail in _table_tails(smooth, valid, mask, params, (1.0, 0.3, 0.1)):
-        strict = _segment(height, valid, replace(params, min_low_m=max(params.min_low_m, tail)))
+        strict = _segment(height, valid, replace(params, min_low_m=max(params.min_low_m, tail)), smooth)
         contact, outline_length = _border_contact(strict, valid)
         if int(strict.sum()) >= params.min_garment_area_px and contact <= params.max_border_contact * outline_length:
             return strict, contact, outline_length

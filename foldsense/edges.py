@@ -366,7 +366,7 @@ def detect_edges(frame: DepthFrame, /, params: EdgeParams = EdgeParams()) -> Edg
     left, right = _row_means(height[px_left]), _row_means(height[px_right])
     flip = np.nan_to_num(left, nan=-np.inf) < np.nan_to_num(right, nan=-np.inf)
     segs[flip] = segs[flip][:, ::-1]
-    near, far = near_far(lambda px: height[px], flip)
+    near, far = np.where(flip, right, left), np.where(flip, left, right)
     near_m, far_m = near_far(lambda px: np.where(on_cloth[px], height[px], 0.0), flip)
     near, far = np.where(np.isfinite(near), near, near_m), np.where(np.isfinite(far), far, far_m)
     on_garment = near_far(lambda px: garment[px].astype(np.float64), flip)[1]
