@@ -204,7 +204,7 @@ def _metres_and_median(depth: np.ndarray, depth_scale: float) -> tuple[np.ndarra
     n_valid = int(valid.sum())
     if n_valid == 0:
         raise NoValidDepthError("depth image has no valid reading (all 0, NaN or inf)")
-    median = float(np.median(_thinned(metres[valid])))  # a plausibility check: a sample will do
+    median = float(np.median(_thinned_at(metres, valid)))  # a plausibility check: a sample will do
     if median > _MAX_PLAUSIBLE_DEPTH_M:
         hint = " (float input is read as metres: pass uint16 millimetres or divide by 1000)" if arr.dtype.kind == "f" else ""
         raise DepthValueError(f"median depth {median:.1f} m is implausible for a table-top scene{hint}")
@@ -319,7 +319,7 @@ def fit_table_plane(
     resid = 1.0 / (coords @ best) - z
     for _ in range(6):
         keep = (resid > -3 * sigma) & (resid < 2 * sigma)
-        a = scaled[keep]
+        a = np.compress(keep, scaled, axis=0)  # the rows scaled[keep], 5x faster
         previous, best = best, np.linalg.solve(a.T @ a, a.T @ inv_z[keep]) / col
         resid = 1.0 / (coords @ best) - z
         below_half = -resid[(resid < 0) & (resid > -3 * sigma)]
@@ -350,8 +350,18 @@ def _thinned(values: np.ndarray, at_most: int = 20000) -> np.ndarray:
     return values[::step]
 
 
+def _thinned_at(image: np.ndarray, selection: np.ndarray) -> np.ndarray:
+    """``_thinned(image[selection])``, gathering only the values kept (a boolean gather of a
+    whole float image costs several times the index it needs)."""
+    return np.take(image, _thinned(np.flatnonzero(selection)))
+
+
 def _robust_sigma(values: np.ndarray) -> float:
-    values = _thinned(values[np.isfinite(values)])
+    return _mad_sigma(_thinned_at(values, np.isfinite(values)))
+
+
+def _mad_sigma(values: np.ndarray) -> float:
+    """The normal sigma of ``values``' median absolute deviation (0 if empty)."""
     if values.size == 0:
         return 0.0
     return 1.4826 * float(np.median(np.abs(values - np.median(values))))
@@ -434,7 +444,7 @@ def _quadratic_coefficients(height: np.ndarray, table: np.ndarray, stride: int =
         keep = (resid > -3 * sigma) & (resid < 2 * sigma)
         if keep.sum() < 12:
             break
-        b = basis[keep]
+        b = np.compress(keep, basis, axis=0)  # basis[keep], 5x faster
         # normal equations: the basis is scaled to [-0.5, 0.5], so they are well conditioned, and
         # a 6×6 solve is ~10× faster than lstsq on the tall matrix
         coef = np.linalg.solve(b.T @ b, b.T @ values[keep])
@@ -479,7 +489,7 @@ def _lower_sigma(values: np.ndarray, valid: np.ndarray) -> float:
     The table's noise is symmetric and the garment lies only above it, so the lower half of the
     residual distribution measures the noise without being biased by the garment.
     """
-    below = _thinned(values[valid & (values < 0)])
+    below = _thinned_at(values, valid & (values < 0))
     return 1.4826 * float(np.median(-below)) if below.size > 10 else 0.0
 
 
@@ -560,13 +570,13 @@ def _table_tails(smooth: np.ndarray, valid: np.ndarray, mask: np.ndarray, params
     standing ``params.min_high_m`` above it. 0 where too few pixels are left.
     """
     finite = np.isfinite(smooth)
-    values = _thinned(smooth[valid & ~mask & finite])
+    values = _thinned_at(smooth, valid & ~mask & finite)
     median = float(np.percentile(values, 50.0)) if values.size >= 100 else 0.0
     for q in qs:
         yield float(2.0 * median - np.percentile(values, q)) if values.size >= 100 else 0.0
     clear = np.nan_to_num(smooth) > params.min_high_m
     table = valid & finite & ~cv2.dilate(clear.astype(np.uint8), np.ones((31, 31), np.uint8)).astype(bool)
-    values = _thinned(smooth[table])
+    values = _thinned_at(smooth, table)
     for q in qs:
         yield float(np.percentile(values, 100.0 - q)) if values.size >= 100 else 0.0
 
@@ -595,7 +605,7 @@ def _segment_off_the_border(height: np.ndarray, valid: np.ndarray, mask: np.ndar
 def _table_noise(height: np.ndarray, valid: np.ndarray, mask: np.ndarray) -> float:
     """Robust sigma of the height (metres) on the table more than 3 px from the garment."""
     grown = cv2.dilate(mask.astype(np.uint8), np.ones((7, 7), np.uint8)).astype(bool)
-    return _robust_sigma(height[valid & ~grown])
+    return _mad_sigma(_thinned_at(height, valid & ~grown & np.isfinite(height)))
 
 
 def _largest_seeded(region: np.ndarray, seeds: np.ndarray) -> np.ndarray | None:
@@ -610,23 +620,29 @@ def _largest_seeded(region: np.ndarray, seeds: np.ndarray) -> np.ndarray | None:
     return labels == int(np.argmax(np.where(seeded, area, -1)))
 
 
-def _outside_region(valid: np.ndarray) -> np.ndarray:
-    """The image border ring plus every missing pixel connected to it (the sensor's dead bands)."""
+def _outside_region(valid: np.ndarray, box: tuple[slice, slice] | None = None) -> np.ndarray:
+    """The image border ring plus every missing pixel connected to it (the sensor's dead bands);
+    within ``box`` only, if given (the labelling still spans the image)."""
     border = np.zeros_like(valid)
     border[0, :] = border[-1, :] = border[:, 0] = border[:, -1] = True
     _, labels = cv2.connectedComponents((~valid).astype(np.uint8), connectivity=8)
     touching = np.zeros(int(labels.max()) + 1, bool)
     touching[labels[border & ~valid]] = True
     touching[0] = False  # the valid pixels
-    return border | touching[labels]
+    box = box or (slice(None), slice(None))
+    return border[box] | touching[labels[box]]
 
 
 def _border_contact(mask: np.ndarray, valid: np.ndarray) -> tuple[int, int]:
     """Outline pixels of ``mask`` next to the outside region, and the outline's length (pixels)."""
+    if not mask.any():
+        return 0, 0
+    # the outline and its 4-neighbours lie within the mask's box grown by 2 px: work on that
+    box = grown_box(mask, 2)
     cross = np.array([[0, 1, 0], [1, 1, 1], [0, 1, 0]], np.uint8)
-    m8 = mask.astype(np.uint8)
-    outline = mask & ~cv2.erode(m8, cross, borderType=cv2.BORDER_CONSTANT, borderValue=0).astype(bool)
-    near_outside = cv2.dilate(_outside_region(valid).astype(np.uint8), cross).astype(bool)
+    inside = mask[box]
+    outline = inside & ~cv2.erode(inside.astype(np.uint8), cross, borderType=cv2.BORDER_CONSTANT, borderValue=0).astype(bool)
+    near_outside = cv2.dilate(_outside_region(valid, box).astype(np.uint8), cross).astype(bool)
     return int((outline & near_outside).sum()), int(outline.sum())
 
 

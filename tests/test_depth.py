@@ -284,3 +284,32 @@ def test_flattened_sigma_reads_the_same_values_as_the_whole_surface(dtype):
     expected = _robust_sigma((height - _quadratic_surface(height, table))[table])
     assert _flattened_sigma(height, table) == expected
     assert 4e-4 < expected < 6e-4
+
+
+def test_border_contact_counts_outline_pixels_beside_the_border_and_dead_bands():
+    from foldsense.depth import _border_contact
+
+    mask = np.zeros((60, 80), bool)
+    mask[10:30, 0:20] = True  # touches the left border along 20 rows
+    valid = np.ones_like(mask)
+    contact, length = _border_contact(mask, valid)
+    # the outline's 20 pixels in column 0, and its top and bottom rows' pixels in column 1 (beside it)
+    assert contact == 20 + 2 and length == 2 * 20 + 2 * 18
+    away = np.roll(mask, 30, axis=1)  # columns 30-49
+    assert _border_contact(away, valid) == (0, length)
+    valid[:, 50:56] = False  # a dead band from the top border to the bottom, beside column 49
+    assert _border_contact(away, valid) == (20, length)
+    valid[:, 50:56] = True
+    valid[20:40, 60:66] = False  # missing pixels that do not reach the border are not outside
+    assert _border_contact(np.roll(away, 10, axis=1), valid) == (0, length)
+    assert _border_contact(np.zeros_like(mask), valid) == (0, 0)
+
+
+def test_thinned_at_takes_the_same_values_as_a_boolean_gather():
+    from foldsense.depth import _thinned, _thinned_at
+
+    rng = np.random.default_rng(0)
+    image = rng.normal(size=(300, 400))
+    for share in (0.01, 0.5, 1.0):
+        selection = rng.random(image.shape) < share
+        np.testing.assert_array_equal(_thinned_at(image, selection), _thinned(image[selection]))
