@@ -234,15 +234,19 @@ def snap_to_steps(
     garment = np.asarray(garment_mask, bool)
     if not layer.any():
         return layer.copy()
-    # work on the flap's bounding box, grown by what the filters reach
-    box = grown_box(layer, passes * band_px + 2 * band_px + int(np.ceil(3 * level_sigma_px)) + 1)
+    window_px = int(round(level_sigma_px * np.sqrt(3)))  # a box of the Gaussian's variance, far cheaper
+    smoothing_reach_px = (int(round(8 * smoothing_px + 1)) | 1) // 2  # OpenCV's kernel for float images
+    # Work on the flap's bounding box. Pixels change only within band_px of the boundary, so it
+    # moves at most passes × band_px; the filters read at most their reach around such a pixel.
+    # A box grown by that much never lets the filters' border rule touch a value that is used.
+    box = grown_box(layer, passes * band_px + max(window_px, smoothing_reach_px) + 1)
     h = np.nan_to_num(np.asarray(height, np.float32)[box])
     smooth = cv2.GaussianBlur(h, (0, 0), smoothing_px)
     inside = layer[box].copy()
     near = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * band_px + 1,) * 2)
     far = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (4 * band_px + 1,) * 2)
 
-    window = (2 * int(round(level_sigma_px * np.sqrt(3))) + 1,) * 2  # a box of the Gaussian's variance, far cheaper
+    window = (2 * window_px + 1,) * 2
 
     def level(ring: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         weight = cv2.blur(ring.astype(np.float32), window)
