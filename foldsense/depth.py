@@ -401,7 +401,7 @@ def _band_profile(height: np.ndarray, valid: np.ndarray, axis: int, jump_m: floa
     top, bottom = rows_valid[0], rows_valid[-1] + 1
     strip = max((bottom - top) * 15 // 100, 10)
     medians = []
-    for rows in (np.arange(top, top + strip), np.arange(top + strip, bottom - strip), np.arange(bottom - strip, bottom)):
+    for rows in (slice(top, top + strip), slice(top + strip, bottom - strip), slice(bottom - strip, bottom)):
         part = diff[rows]
         ok = np.isfinite(part).sum(axis=0) >= 10
         med = np.zeros(part.shape[1])
