@@ -13,8 +13,10 @@ from foldsense.dictionary import JUNCTION_CLASSES, N_LABELS, ordering_label
 from foldsense.graph import (
     FACTOR_FAMILIES,
     GraphSpec,
+    _Factor,
     _closure_table,
     _map_and_evidence,
+    _merge_subsumed,
     _marginals,
     _treewidth,
     _validate,
@@ -99,6 +101,33 @@ def test_map_and_marginals_equal_brute_force(small_graph):
     np.testing.assert_allclose(probs, b_probs, atol=1e-9)
     np.testing.assert_allclose(probs.sum(axis=1), 1.0)
     assert log_z == pytest.approx(b_log_z, abs=1e-6)
+
+
+def test_marginals_of_a_many_clique_tree_and_two_components_equal_brute_force():
+    # a 5-cycle with a chord and a triad, a pendant edge, and a separate pair: the Bayes tree has
+    # several cliques with separators of one and two variables, and two roots
+    rng = np.random.default_rng(11)
+    n = 8
+    scopes = [(0,), (1,), (2,), (3,), (4,), (5,), (6,), (7,), (0, 1), (1, 2), (2, 3), (3, 4), (4, 0), (1, 3),
+              (1, 2, 3), (4, 5), (6, 7), (3, 1)]
+    factors = [_Factor(k, rng.uniform(0.05, 1.0, size=(4,) * len(k)), "test") for k in scopes]
+    width, order = _treewidth(factors, n)
+    assert width >= 2
+    labels, score, log_z, bayes_tree = _map_and_evidence(factors, n, order)
+    b_labels, b_score, b_probs, b_log_z = _brute_force(factors, n)
+    np.testing.assert_allclose(_marginals(factors, n, order, bayes_tree), b_probs, atol=1e-12)
+    assert labels.tolist() == b_labels.tolist() and log_z == pytest.approx(b_log_z, abs=1e-9)
+
+
+def test_merging_subsumed_factors_keeps_the_product():
+    rng = np.random.default_rng(5)
+    factors = [_Factor(k, rng.uniform(0.1, 1.0, size=(4,) * len(k)), "test")
+               for k in [(2, 0, 1), (0,), (1, 0), (2, 1), (1, 2, 0), (3,), (3, 1), (2,)]]
+    merged = _merge_subsumed(factors)
+    assert sorted(f.keys for f in merged) == [(2, 0, 1), (3, 1)]
+    for x in itertools.product(range(4), repeat=4):
+        product = np.prod([f.table[tuple(x[k] for k in f.keys)] for f in factors])
+        assert np.prod([f.table[tuple(x[k] for k in f.keys)] for f in merged]) == pytest.approx(product, rel=1e-12)
 
 
 def test_bad_factors_are_caught_before_gtsam(small_graph):
