@@ -416,21 +416,15 @@ def build_hypothesis_graph(
     """
     fixed_noise = np.zeros(n_edges, bool) if fixed_noise is None else fixed_noise
     floor = spec.floor
-    factors: list[_Factor] = []
-    for e in range(n_edges):
-        row = np.full(4, floor)
-        if e in axis_edges:
-            row = np.array([1.0, 0.0, 0.0, 0.0])
-        elif fixed_noise[e]:
-            row = np.array([0.0, 0.0, 0.0, 1.0])
-        else:
-            p = np.maximum(unary[e], floor) if spec.has("unary") else np.ones(4)
-            p = p ** spec.unary_temperature
-            p[A] = 0.0
-            if not axis_edges:
-                p[U] = 0.0  # no fold, no flap
-            row = p
-        factors.append(_Factor((e,), row / row.max(), "unary"))
+    rows = np.maximum(np.asarray(unary, float).reshape(n_edges, 4), floor) if spec.has("unary") else np.ones((n_edges, 4))
+    rows = rows ** spec.unary_temperature
+    rows[:, A] = 0.0
+    if not axis_edges:
+        rows[:, U] = 0.0  # no fold, no flap
+    rows[fixed_noise] = [0.0, 0.0, 0.0, 1.0]
+    rows[sorted(axis_edges)] = [1.0, 0.0, 0.0, 0.0]
+    rows = rows / rows.max(axis=1, keepdims=True)
+    factors: list[_Factor] = [_Factor((e,), rows[e], "unary") for e in range(n_edges)]
     live = ~fixed_noise
     tri_pairs: dict[tuple[int, int], np.ndarray] = {}
     if spec.has("triads") or spec.has("continuity"):
@@ -503,10 +497,15 @@ def _condition_on_axis(factors: list, axis_edges: set) -> list:
 def _validate(factors: list, n_edges: int) -> None:
     """gtsam segfaults on bad keys or tables: check them in Python first."""
     for f in factors:
-        if any((not 0 <= k < n_edges) for k in f.keys) or len(set(f.keys)) != len(f.keys):
+        if not f.keys or min(f.keys) < 0 or max(f.keys) >= n_edges or len(set(f.keys)) != len(f.keys):
             raise ValueError(f"bad factor keys {f.keys}")
-        if f.table.shape != (4,) * len(f.keys) or not np.isfinite(f.table).all() or (f.table < 0).any():
+        if f.table.shape != (4,) * len(f.keys):
             raise ValueError(f"bad factor table for keys {f.keys}")
+    if factors:  # the values of every table at once, then the culprit for the message
+        values = np.concatenate([f.table.ravel() for f in factors])
+        if not (np.isfinite(values).all() and (values >= 0).all()):
+            bad = next(f for f in factors if not (np.isfinite(f.table).all() and (f.table >= 0).all()))
+            raise ValueError(f"bad factor table for keys {bad.keys}")
 
 
 def _treewidth(factors: list, n_edges: int, limit: int | None = None) -> tuple[int, list]:
@@ -723,9 +722,11 @@ def _tree_marginals(bayes_tree, order: list) -> dict:
                 separator_marginals[key] = _summed_to(joint[parent], set(separator))
             factor = factor * separator_marginals[key]
         joint[frontals[0]] = factor
+        # gtsam's sums cost by the size of the table summed: the separator goes first, once
+        frontal_joint = _summed_to(factor, set(frontals)) if separator and len(frontals) > 1 else factor
         for v in frontals:
             owner[v] = frontals[0]
-            marginal = _summed_to(factor, {v})
+            marginal = _summed_to(frontal_joint, {v})
             row = np.zeros(4)
             for s in range(4):
                 values[v] = s
