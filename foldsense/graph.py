@@ -415,6 +415,15 @@ def build_hypothesis_graph(
         Edges fixed to noise (pruned); never those of the axis.
     """
     fixed_noise = np.zeros(n_edges, bool) if fixed_noise is None else fixed_noise
+    structure = _structural_factors(n_edges, pairs, triads, triad_proba, pair_table, spec, ~fixed_noise)
+    return _hypothesis_factors(structure, n_edges, unary, axis_edges, spec, fixed_noise)
+
+
+def _hypothesis_factors(structure: list, n_edges: int, unary: np.ndarray, axis_edges: set, spec: GraphSpec,
+                        fixed_noise: np.ndarray) -> list:
+    """One hypothesis's unaries followed by the frame's ``structure`` (:func:`_structural_factors`,
+    which no hypothesis changes: the axis edges are candidates', never pruned), conditioned on the
+    axis."""
     floor = spec.floor
     rows = np.maximum(np.asarray(unary, float).reshape(n_edges, 4), floor) if spec.has("unary") else np.ones((n_edges, 4))
     rows = rows ** spec.unary_temperature
@@ -425,7 +434,14 @@ def build_hypothesis_graph(
     rows[sorted(axis_edges)] = [1.0, 0.0, 0.0, 0.0]
     rows = rows / rows.max(axis=1, keepdims=True)
     factors: list[_Factor] = [_Factor((e,), rows[e], "unary") for e in range(n_edges)]
-    live = ~fixed_noise
+    return _condition_on_axis(factors + structure, axis_edges)
+
+
+def _structural_factors(n_edges: int, pairs: np.ndarray, triads: np.ndarray, triad_proba: np.ndarray,
+                        pair_table: np.ndarray, spec: GraphSpec, live: np.ndarray) -> list:
+    """The triad, continuity and closure factors over the ``live`` (not pruned) edges."""
+    floor = spec.floor
+    factors: list[_Factor] = []
     tri_pairs: dict[tuple[int, int], np.ndarray] = {}
     if spec.has("triads") or spec.has("continuity"):
         triads = np.asarray(triads).reshape(-1, 3)
@@ -467,7 +483,7 @@ def build_hypothesis_graph(
                 links = [j for j in links if j != e][:3]
                 table = _closure_table(len(links), spec.closure_violation)
                 factors.append(_Factor((e, *links), table, "closure"))
-    return _condition_on_axis(factors, axis_edges)
+    return factors
 
 
 def _condition_on_axis(factors: list, axis_edges: set) -> list:
@@ -581,18 +597,19 @@ def _merge_subsumed(factors: list) -> list:
     where: dict[int, list[int]] = {}  # key -> indices of hosts holding it
     for f in sorted(factors, key=lambda f: -len(f.keys)):
         keys = f.keys
-        candidates = set(where.get(keys[0], ()))
+        candidates = where.get(keys[0], ())
         for k in keys[1:]:
-            candidates &= set(where.get(k, ()))
+            held = where.get(k, ())
+            candidates = [c for c in candidates if c in held]
         if candidates:
-            h = hosts[min(candidates)]
+            h = hosts[candidates[0]]  # the first (largest) host holding every key
             # broadcast f's table over the host's axes: f's keys in the host's order
             axes = [h[0].index(k) for k in keys]
             shape = [1] * len(h[0])
-            for k_pos, ax in enumerate(axes):
+            for ax in axes:
                 shape[ax] = 4
-            order = np.argsort(axes)
-            h[1] = h[1] * np.transpose(f.table, order).reshape(shape)
+            table = f.table if len(axes) == 1 or axes == sorted(axes) else np.transpose(f.table, np.argsort(axes))
+            h[1] = h[1] * table.reshape(shape)
             continue
         for k in keys:
             where.setdefault(k, []).append(len(hosts))
@@ -901,18 +918,18 @@ def infer_labels(
             noise = (noise | ~np.isin(np.arange(n), keep)) & ~on_candidate
         elif step != "exact":
             local = _without(local, step)
-        factors = build_hypothesis_graph(n, unary, links, junctions.triads, beliefs.proba, model.pair_table, set(),
-                                         local, noise)
+        structure = _structural_factors(n, links, junctions.triads, beliefs.proba, model.pair_table, local, ~noise)
+        factors = _hypothesis_factors(structure, n, unary, set(), local, noise)
         _validate(factors, n)
         width, _ = _treewidth(factors, n, limit=spec.max_treewidth)
         if width <= spec.max_treewidth:
             break
     if step != "exact":
         path = _FALLBACK_PATHS[_FALLBACKS.index(step)]
-    for combo in sets:
+    for combo in sets:  # every hypothesis shares the last structure checked
         axis_edges = set().union(*(set(cand.edges[i]) for i in combo)) if combo else set()
-        factors = build_hypothesis_graph(n, unary, links, junctions.triads, beliefs.proba, model.pair_table, axis_edges,
-                                         local, noise & ~np.isin(np.arange(n), list(axis_edges)))
+        # the axis edges are candidates', which are never pruned: one structure serves every hypothesis
+        factors = _hypothesis_factors(structure, n, unary, axis_edges, local, noise)
         _validate(factors, n)
         width, order = _treewidth(factors, n)
         width_max = max(width_max, width)
