@@ -387,7 +387,7 @@ def _closure_table(k: int, violation: float) -> np.ndarray:
 @dataclass(frozen=True, slots=True)
 class _Factor:
     keys: tuple
-    table: np.ndarray  # shape (4,)*len(keys), max 1
+    table: np.ndarray | None  # shape (4,)*len(keys), max 1; None in a width check's scopes
     family: str
 
 
@@ -438,11 +438,22 @@ def _hypothesis_factors(structure: list, n_edges: int, unary: np.ndarray, axis_e
 
 
 def _structural_factors(n_edges: int, pairs: np.ndarray, triads: np.ndarray, triad_proba: np.ndarray,
-                        pair_table: np.ndarray, spec: GraphSpec, live: np.ndarray) -> list:
-    """The triad, continuity and closure factors over the ``live`` (not pruned) edges."""
+                        pair_table: np.ndarray, spec: GraphSpec, live: np.ndarray, tables: bool = True) -> list:
+    """The triad, continuity and closure factors over the ``live`` (not pruned) edges; with
+    ``tables=False`` only their keys (the tables None), all a width check needs."""
     floor = spec.floor
     factors: list[_Factor] = []
     tri_pairs: dict[tuple[int, int], np.ndarray] = {}
+    if not tables:
+        triads = np.asarray(triads).reshape(-1, 3)
+        if spec.has("triads") and len(triads):
+            held = np.flatnonzero(live[triads].all(axis=1))
+            factors += [_Factor(tuple(t), None, "triads") for t in triads[held].tolist()]
+        if spec.has("continuity"):
+            factors += [_Factor((i, j), None, "continuity") for i, j in np.asarray(pairs).tolist() if live[i] and live[j]]
+        if spec.has("closure"):
+            factors += [_Factor(f.keys, None, "closure") for f in _closure_factors(n_edges, pairs, spec, live)]
+        return factors
     if spec.has("triads") or spec.has("continuity"):
         triads = np.asarray(triads).reshape(-1, 3)
         held = np.flatnonzero(live[triads].all(axis=1)) if len(triads) else np.zeros(0, np.int64)
@@ -470,19 +481,25 @@ def _structural_factors(n_edges: int, pairs: np.ndarray, triads: np.ndarray, tri
                 table = table * extra
             factors.append(_Factor((i, j), table / table.max(), "continuity"))
     if spec.has("closure"):
-        succ: dict[int, list[int]] = {}
-        pred: dict[int, list[int]] = {}
-        for i, j in np.asarray(pairs).tolist():
-            if live[i] and live[j]:
-                succ.setdefault(i, []).append(j)
-                pred.setdefault(j, []).append(i)
-        for e in range(n_edges):
-            if not live[e]:
-                continue
-            for links in (succ.get(e, []), pred.get(e, [])):
-                links = [j for j in links if j != e][:3]
-                table = _closure_table(len(links), spec.closure_violation)
-                factors.append(_Factor((e, *links), table, "closure"))
+        factors += _closure_factors(n_edges, pairs, spec, live)
+    return factors
+
+
+def _closure_factors(n_edges: int, pairs: np.ndarray, spec: GraphSpec, live: np.ndarray) -> list:
+    """Each live edge's closure factors: the edge and its (up to three) links at either end."""
+    succ: dict[int, list[int]] = {}
+    pred: dict[int, list[int]] = {}
+    for i, j in np.asarray(pairs).tolist():
+        if live[i] and live[j]:
+            succ.setdefault(i, []).append(j)
+            pred.setdefault(j, []).append(i)
+    factors = []
+    for e in range(n_edges):
+        if not live[e]:
+            continue
+        for links in (succ.get(e, []), pred.get(e, [])):
+            links = [j for j in links if j != e][:3]
+            factors.append(_Factor((e, *links), _closure_table(len(links), spec.closure_violation), "closure"))
     return factors
 
 
@@ -918,15 +935,16 @@ def infer_labels(
             noise = (noise | ~np.isin(np.arange(n), keep)) & ~on_candidate
         elif step != "exact":
             local = _without(local, step)
-        structure = _structural_factors(n, links, junctions.triads, beliefs.proba, model.pair_table, local, ~noise)
-        factors = _hypothesis_factors(structure, n, unary, set(), local, noise)
-        _validate(factors, n)
-        width, _ = _treewidth(factors, n, limit=spec.max_treewidth)
+        # the width depends on the factors' keys only: their tables are made for the step kept
+        scopes = _structural_factors(n, links, junctions.triads, beliefs.proba, model.pair_table, local, ~noise,
+                                     tables=False)
+        width, _ = _treewidth(scopes, n, limit=spec.max_treewidth)
         if width <= spec.max_treewidth:
             break
     if step != "exact":
         path = _FALLBACK_PATHS[_FALLBACKS.index(step)]
-    for combo in sets:  # every hypothesis shares the last structure checked
+    structure = _structural_factors(n, links, junctions.triads, beliefs.proba, model.pair_table, local, ~noise)
+    for combo in sets:  # every hypothesis shares the structure
         axis_edges = set().union(*(set(cand.edges[i]) for i in combo)) if combo else set()
         # the axis edges are candidates', which are never pruned: one structure serves every hypothesis
         factors = _hypothesis_factors(structure, n, unary, axis_edges, local, noise)
