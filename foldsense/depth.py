@@ -475,12 +475,9 @@ def _quadratic_surface(height: np.ndarray, table: np.ndarray, stride: int = 8) -
 def _flattened_sigma(height: np.ndarray, table: np.ndarray) -> float:
     """``_robust_sigma((height - _quadratic_surface(height, table))[table])``, evaluating the
     surface only at the (thinned) table pixels the sigma reads."""
-    idx = np.flatnonzero(table)
-    idx = idx[np.isfinite(height.ravel()[idx])]
-    idx = _thinned(idx)
+    idx = _thinned(np.flatnonzero(table & np.isfinite(height)))
     rows, cols = np.divmod(idx, height.shape[1])
-    values = height.ravel()[idx] - _surface(_quadratic_coefficients(height, table), height.shape, rows, cols)
-    return _robust_sigma(values)
+    return _mad_sigma(np.take(height, idx) - _surface(_quadratic_coefficients(height, table), height.shape, rows, cols))
 
 
 def _lower_sigma(values: np.ndarray, valid: np.ndarray) -> float:

@@ -443,22 +443,21 @@ def _structural_factors(n_edges: int, pairs: np.ndarray, triads: np.ndarray, tri
     ``tables=False`` only their keys (the tables None), all a width check needs."""
     floor = spec.floor
     factors: list[_Factor] = []
-    tri_pairs: dict[tuple[int, int], np.ndarray] = {}
+    triads = np.asarray(triads).reshape(-1, 3)
+    held = np.flatnonzero(live[triads].all(axis=1)) if len(triads) else np.zeros(0, np.int64)  # triads on live edges
+    live_pairs = [(i, j) for i, j in np.asarray(pairs).tolist() if live[i] and live[j]]
     if not tables:
-        triads = np.asarray(triads).reshape(-1, 3)
-        if spec.has("triads") and len(triads):
-            held = np.flatnonzero(live[triads].all(axis=1))
+        if spec.has("triads"):
             factors += [_Factor(tuple(t), None, "triads") for t in triads[held].tolist()]
         if spec.has("continuity"):
-            factors += [_Factor((i, j), None, "continuity") for i, j in np.asarray(pairs).tolist() if live[i] and live[j]]
+            factors += [_Factor(keys, None, "continuity") for keys in live_pairs]
         if spec.has("closure"):
             factors += [_Factor(f.keys, None, "closure") for f in _closure_factors(n_edges, pairs, spec, live)]
         return factors
+    tri_pairs: dict[tuple[int, int], np.ndarray] = {}
     if spec.has("triads") or spec.has("continuity"):
-        triads = np.asarray(triads).reshape(-1, 3)
-        held = np.flatnonzero(live[triads].all(axis=1)) if len(triads) else np.zeros(0, np.int64)
-        tables = triad_label_table(np.asarray(triad_proba, float)[held]) if len(held) else []  # all at once
-        for t, table in zip(held.tolist(), tables):
+        triad_tables = triad_label_table(np.asarray(triad_proba, float)[held]) if len(held) else []  # all at once
+        for t, table in zip(held.tolist(), triad_tables):
             a, b, c = triads[t].tolist()
             table = np.maximum(table, floor * table.max())
             if spec.has("triads"):
@@ -470,9 +469,7 @@ def _structural_factors(n_edges: int, pairs: np.ndarray, triads: np.ndarray, tri
                     tri_pairs[(i, j)] = m / m.max()
     if spec.has("continuity"):
         base = np.maximum(pair_table, floor * pair_table.max()) ** spec.continuity_temperature
-        for i, j in np.asarray(pairs).tolist():
-            if not (live[i] and live[j]):
-                continue
+        for i, j in live_pairs:
             table = base.copy()
             extra = tri_pairs.get((i, j))
             if extra is None and (j, i) in tri_pairs:
