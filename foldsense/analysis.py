@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .axis import Axes, AxisModel, axis_candidates, extend_along_outline, select_axes
+from .axis import Axes, AxisModel, axis_candidates, extend_along_outline, extend_over_outline_edges, select_axes
 from .depth import DEPTH_SCALE_MM, prepare_depth
 from .dictionary import JunctionBeliefs, JunctionDictionary, classify_junctions
 from .edges import EdgeParams, Edges, detect_edges
@@ -42,7 +42,8 @@ class Analysis:
     axes : list of ((x1, y1), (x2, y2))
         The fold axes as pixel segments, most probable first: each chosen candidate's run,
         lengthened along its line where the fold runs on past its corners
-        (:func:`~foldsense.axis.extend_along_outline`).
+        (:func:`~foldsense.axis.extend_along_outline`, then
+        :func:`~foldsense.axis.extend_over_outline_edges`).
     axis_probability : list of float
         The axis SVM's probability for each axis.
     layers : list of (H, W) bool
@@ -238,7 +239,7 @@ def analyze(
         labels = graph_result.labels.astype(np.uint8)
         marginals = graph_result.marginals
     # the chosen axes, lengthened along the outline where the fold runs on past their corners
-    axis_segments = [extend_along_outline(frame.height, frame.garment_mask, s, edges.max_dx) for s in axes.segments]
+    axis_segments = [_lengthened(frame, edges, s) for s in axes.segments]
     polygons, layers = [], []
     for k, c in enumerate(chains):
         if c.found:
@@ -292,6 +293,13 @@ def analyze(
     )
 
 
+def _lengthened(frame, edges, segment: np.ndarray) -> np.ndarray:
+    """An axis lengthened where the fold runs on past its run's corners: by the height map's
+    doubled cloth along its line, then over the outline edges continuing it."""
+    along = extend_along_outline(frame.height, frame.garment_mask, segment, edges.max_dx)
+    return extend_over_outline_edges(edges, along)
+
+
 def _upper_probability(frame, edges, junctions, beliefs, candidates, graph_result, search_params, affinity, area,
                        map_flaps) -> np.ndarray:
     """P(pixel is on a flap): each hypothesis's flaps weighted by its posterior.
@@ -314,7 +322,7 @@ def _upper_probability(frame, edges, junctions, beliefs, candidates, graph_resul
         covered = np.zeros(frame.shape, bool)
         for k in range(len(combo)):
             chain = search_upper_layer(edges, junctions, beliefs, axes, k, search_params, affinity, area, allowed=upper)
-            axis = extend_along_outline(frame.height, frame.garment_mask, chain.axis_segment, edges.max_dx)
+            axis = _lengthened(frame, edges, chain.axis_segment)
             covered |= chain_flap(axis, chain.chain, edges.segments, frame.height, frame.garment_mask)[1]
         prob += np.float32(w) * covered
     return np.clip(prob, 0.0, 1.0)

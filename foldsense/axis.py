@@ -48,6 +48,7 @@ __all__ = [
     "select_axes",
     "segment_hausdorff",
     "extend_along_outline",
+    "extend_over_outline_edges",
 ]
 
 CORNER_TYPES = ("L", "I", "arrow", "T")
@@ -599,3 +600,71 @@ def extend_along_outline(
         if i != start:
             ends[side] = float(s[i])
     return np.array([p + ends[0] * u, p + ends[1] * u])
+
+
+def extend_over_outline_edges(
+    edges: Edges,
+    segment: np.ndarray,
+    *,
+    max_angle_deg: float = 10.0,
+    offset_frac: float = 0.03,
+    gap_frac: float = 0.15,
+    ratio: float = 0.75,
+) -> np.ndarray:
+    """Lengthen an axis over the detected outline edges that continue its line.
+
+    The fold's outline is often found in pieces, and where a piece ends at a short fragment or a
+    corner the dictionary misreads, the axis rules stop the candidate's run there: the chosen axis
+    then covers part of the fold. Every outline edge lying along the axis's line (within
+    ``max_angle_deg`` of its direction, both ends within ``offset_frac·max_dx`` of the line) whose
+    near side stands at least ``ratio`` times as high as that of the edges along the axis itself
+    (the doubled cloth of a fold goes on; the single layer of the garment's side does not)
+    lengthens it, as long as the pieces overlap or leave gaps under ``gap_frac·max_dx``. Unlike
+    :func:`extend_along_outline`, this reads the edges, not the height map, so it bridges stretches
+    whose height or mask is broken. The axis is never shortened.
+
+    Parameters
+    ----------
+    edges : Edges
+        The edge stage's output (its outline flags, near-side heights and ``max_dx``).
+    segment : (2, 2) float
+        The axis ((x1, y1), (x2, y2)) in pixels.
+    max_angle_deg, offset_frac, gap_frac, ratio
+        The tests above.
+
+    Returns
+    -------
+    (2, 2) float
+        The axis, its ends moved out along its line (or as it was).
+    """
+    p, q = np.asarray(segment, float)
+    length = float(np.hypot(*(q - p)))
+    outline = np.flatnonzero(edges.outline)
+    if length < 1.0 or len(outline) == 0 or not edges.max_dx > 0:
+        return np.array([p, q])
+    u = (q - p) / length
+    normal = np.array([-u[1], u[0]])
+    ends = edges.segments[outline] - p  # (M, 2 ends, 2)
+    along = ends @ u  # (M, 2): position of each end along the line
+    offset = np.abs(ends @ normal).max(axis=1)
+    direction = ends[:, 1] - ends[:, 0]
+    piece = np.maximum(np.hypot(direction[:, 0], direction[:, 1]), 1e-9)
+    aligned = np.abs(direction @ u) / piece >= np.cos(np.radians(max_angle_deg))
+    on_line = aligned & (offset < offset_frac * edges.max_dx)
+    lo, hi = along.min(axis=1), along.max(axis=1)
+    inside = on_line & (hi > 0.0) & (lo < length)
+    if not inside.any():
+        return np.array([p, q])
+    near = edges.near_height[outline]
+    reference = float(np.average(near[inside], weights=piece[inside]))
+    usable = np.flatnonzero(on_line & (near >= ratio * reference))
+    start, end, gap = 0.0, length, gap_frac * edges.max_dx
+    changed = True
+    while changed:  # a piece reached may bring the next within reach
+        changed = False
+        for k in usable:
+            if hi[k] > end and lo[k] <= end + gap:
+                end, changed = float(hi[k]), True
+            if lo[k] < start and hi[k] >= start - gap:
+                start, changed = float(lo[k]), True
+    return np.array([p + start * u, p + end * u])

@@ -15,6 +15,7 @@ from foldsense.axis import (
     AxisModel,
     axis_candidates,
     extend_along_outline,
+    extend_over_outline_edges,
     segment_hausdorff,
     select_axes,
 )
@@ -220,3 +221,27 @@ def test_an_axis_is_lengthened_along_the_fold_and_no_further():
     lower = np.array([[330.0, 100.0], [370.0, 100.0]])
     out = extend_along_outline(height, garment, lower, max_dx=350.0)
     assert 390 <= out[1, 0] <= 400
+
+
+def test_an_axis_is_lengthened_over_the_outline_edges_continuing_it():
+    # max_dx = 100 px: pieces along y = 50 within 3 px and 10 degrees of the line, gaps under 15 px
+    segments = [
+        [[20.0, 50.0], [40.0, 50.0]],  # the chosen axis's own edge (near side 6 mm)
+        [[45.0, 51.0], [70.0, 50.0]],  # continues it across a 5 px gap
+        [[80.0, 50.0], [95.0, 52.0]],  # 10 px beyond that: reached through the previous piece
+        [[120.0, 50.0], [140.0, 50.0]],  # 25 px beyond: out of reach
+        [[0.0, 50.0], [15.0, 50.0]],  # before the start, but a single layer (3 mm): the side goes on
+        [[40.0, 60.0], [60.0, 60.0]],  # parallel, 10 px off the line
+        [[30.0, 50.0], [30.0, 90.0]],  # across it
+        [[100.0, 50.0], [110.0, 50.0]],  # along it but interior
+    ]
+    near = [0.006, 0.006, 0.005, 0.006, 0.003, 0.006, 0.006, 0.006]
+    edges = _edges(segments, [True] * 7 + [False], near)
+    out = extend_over_outline_edges(edges, np.array([[20.0, 50.0], [40.0, 50.0]]))
+    np.testing.assert_allclose(out, [[20.0, 50.0], [95.0, 50.0]], atol=0.1)
+    # reversed, the same stretch: the axis's direction does not matter
+    back = extend_over_outline_edges(edges, np.array([[40.0, 50.0], [20.0, 50.0]]))
+    np.testing.assert_allclose(back, [[95.0, 50.0], [20.0, 50.0]], atol=0.1)
+    # an interior edge along the line is no outline: made one, it reaches the piece beyond it
+    outline_too = _edges(segments, [True] * 8, near)
+    np.testing.assert_allclose(extend_over_outline_edges(outline_too, segments[0])[1], [140.0, 50.0], atol=0.1)
