@@ -169,6 +169,16 @@ def test_bad_specs_raise_spec_errors(tmp_path):
         load_spec(bad)
 
 
+def test_a_spec_is_parsed_once_and_again_when_edited(tmp_path):
+    spec = tmp_path / "mine.toml"
+    spec.write_text('[model]\nfamilies = ["unary"]\n[parameters]\nhypotheses = 2\n')
+    first = load_spec(spec)
+    assert first.name == "mine" and first.families == ("unary",) and first.hypotheses == 2
+    assert load_spec(spec) is first  # the same text: the parsed (frozen) spec again
+    spec.write_text('[model]\nfamilies = ["unary"]\n[parameters]\nhypotheses = 3\n')
+    assert load_spec(spec).hypotheses == 3
+
+
 def test_conditioning_on_the_axis_keeps_map_marginals_and_log_z(small_graph, monkeypatch):
     import foldsense.graph as graph_module
 
