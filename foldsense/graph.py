@@ -201,8 +201,8 @@ def load_spec(spec: "str | Path | GraphSpec") -> GraphSpec:
         text = path.read_text()
     except OSError as exc:
         raise SpecError(f"{path.name} is not a readable TOML model spec ({exc})") from exc
-    # parsed once per text (0.67 → 0.13 ms a call): a spec is frozen, so sharing it is safe, and
-    # an edited file is parsed again
+    # parsed once per text (with the folder found once, 0.67 → 0.08 ms a call): a spec is frozen, so
+    # sharing it is safe, and an edited file is parsed again
     return _parsed_spec(text, path.name, path.stem)
 
 
