@@ -130,7 +130,12 @@ class GraphSpec:
         β = 0.05 no hypothesis more than 0.2 below won on training seeds 300,001–300,119). 3
         against 6: the same axes, flaps and ECE of P(upper) (within 0.001) on training seeds
         400,000–400,149 (one fold) and 410,000–410,099 (two folds), with 2.59 hypotheses solved per
-        frame instead of 3.25 (400,000–400,059).
+        frame instead of 3.25 (400,000–400,059). 1.5 against 3 on training seeds 400,000– and
+        440,000– (one fold, 150 each), 410,000– and 411,000– (two folds, 100 each), 420,000– and
+        420,100– (unfolded and one fold, unknown count): the same axes and exact sets everywhere,
+        flaps 77 → 76, 80, 84 → 83 and 105 of 150 / 150 / 200 / 200, ECE of P(upper) within 0.002
+        with a known count (0.133 → 0.081 unfolded, 0.096 → 0.106 one fold with an unknown one), and
+        the graph stage 5–36 % faster (a loaded run's medians).
     marginal_temperature : float
         T of the temperature scaling of the marginals, P ∝ P_graph^(1/T) per edge (the MAP is
         unchanged): the exact marginals of the graph are over-confident, its factors counting
@@ -153,7 +158,7 @@ class GraphSpec:
     bridge_frac: float = 0.15
     max_treewidth: int = 5
     max_live: int = 48
-    prior_gap: float = 3.0
+    prior_gap: float = 1.5
     marginal_temperature: float = 4.0
 
     def __post_init__(self) -> None:
