@@ -22,6 +22,7 @@ another reading of a better one (sharing an outline edge with it, or lying along
 from __future__ import annotations
 
 import functools
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -331,14 +332,18 @@ def segment_hausdorff(a: np.ndarray, b: np.ndarray) -> float:
 
     For segments it is reached at an end, so the larger of the four end-to-segment distances.
     """
-    a, b = np.asarray(a, float), np.asarray(b, float)
+    # plain floats: NumPy's per-call overhead on 2-vectors cost ~10× the arithmetic (the axis
+    # stage and the graph's hypotheses compare candidates pairwise)
+    (ax1, ay1), (ax2, ay2) = np.asarray(a, float).tolist()
+    (bx1, by1), (bx2, by2) = np.asarray(b, float).tolist()
 
-    def point_to_segment(p, s):
-        d = s[1] - s[0]
-        u = np.clip(np.dot(p - s[0], d) / max(float(np.dot(d, d)), 1e-12), 0.0, 1.0)
-        return float(np.hypot(*(p - s[0] - u * d)))
+    def point_to_segment(px, py, x1, y1, x2, y2):
+        dx, dy = x2 - x1, y2 - y1
+        u = min(max(((px - x1) * dx + (py - y1) * dy) / max(dx * dx + dy * dy, 1e-12), 0.0), 1.0)
+        return math.hypot(px - x1 - u * dx, py - y1 - u * dy)
 
-    return max(point_to_segment(a[0], b), point_to_segment(a[1], b), point_to_segment(b[0], a), point_to_segment(b[1], a))
+    return max(point_to_segment(ax1, ay1, bx1, by1, bx2, by2), point_to_segment(ax2, ay2, bx1, by1, bx2, by2),
+               point_to_segment(bx1, by1, ax1, ay1, ax2, ay2), point_to_segment(bx2, by2, ax1, ay1, ax2, ay2))
 
 
 # --- the SVM, as plain arrays ----------------------------------------------------------------------
