@@ -671,16 +671,17 @@ def _values(labels: np.ndarray, keys) -> "object":
     return v
 
 
-def _map_and_evidence(factors: list, n_edges: int, order: list) -> tuple[np.ndarray, float, float, object]:
+def _map_and_evidence(factors: list, n_edges: int, order: list, split: tuple | None = None
+                      ) -> tuple[np.ndarray, float, float, object]:
     """MAP labelling (max-product), its log score, log Z and the sum-product Bayes tree, in gtsam.
 
     Edges in no factor but their unary are solved in closed form; gtsam eliminates the rest, once
     by max-product for the MAP and once by multifrontal sum-product: log Z is the MAP's
     unnormalised log score minus its log probability under that tree, and the same tree gives
     the marginals (:func:`_marginals`), so no third elimination is needed. The tree is None when
-    every edge is alone.
+    every edge is alone. ``split`` is :func:`_split_isolated` of the factors, if already made.
     """
-    alone, rest = _split_isolated(factors, n_edges)
+    alone, rest = split or _split_isolated(factors, n_edges)
     labels = np.zeros(n_edges, np.int64)
     isolated = np.flatnonzero(np.isfinite(alone[:, 0]))
     labels[isolated] = np.argmax(alone[isolated], axis=1)
@@ -693,7 +694,9 @@ def _map_and_evidence(factors: list, n_edges: int, order: list) -> tuple[np.ndar
         mpe = graph.maxProduct(ordering).argmax()
         for e in keys:
             labels[e] = mpe[e]
-    rest_score = float(sum(np.log(max(float(f.table[tuple(labels[list(f.keys)])]), 1e-300)) for f in rest))
+    chosen = labels.tolist()  # the MAP's table entries, gathered with plain indices, logged at once
+    picked = np.array([f.table[tuple(chosen[k] for k in f.keys)] for f in rest], float)
+    rest_score = float(np.log(np.maximum(picked, 1e-300)).sum())
     score = rest_score + float(np.log(np.maximum(alone[isolated, labels[isolated]], 1e-300)).sum())
     if not np.isfinite(score) or score < -600 or not np.isfinite(log_z):
         raise RuntimeError("the hypothesis is infeasible")
@@ -707,13 +710,13 @@ def _map_and_evidence(factors: list, n_edges: int, order: list) -> tuple[np.ndar
     return labels, score, log_z, bayes_tree
 
 
-def _marginals(factors: list, n_edges: int, order: list, bayes_tree=None) -> np.ndarray:
+def _marginals(factors: list, n_edges: int, order: list, bayes_tree=None, split: tuple | None = None) -> np.ndarray:
     """(N, 4) per-edge marginals (sum-product on gtsam's Bayes tree; edges alone in closed form).
 
     ``bayes_tree`` is the multifrontal elimination of the same factors in ``order`` if already made
-    (:func:`_map_and_evidence` returns it).
+    (:func:`_map_and_evidence` returns it), ``split`` their :func:`_split_isolated`.
     """
-    alone, rest = _split_isolated(factors, n_edges)
+    alone, rest = split or _split_isolated(factors, n_edges)
     probs = np.where(np.isfinite(alone), alone, 0.0)
     if rest:
         if bayes_tree is None:
@@ -811,6 +814,8 @@ class GraphResult:
         "exact", or the furthest fallback step any hypothesis needed: "exact, triads dropped",
         "exact, triads and closure dropped", "exact, pruned to max_live edges", "unary only".
     n_factors : int
+        Factors of the largest hypothesis: its unaries and the frame's structural factors, these
+        already multiplied into the fewest tables that hold them.
     ms : float
         Inference time (milliseconds), building included.
     """
@@ -958,6 +963,9 @@ def infer_labels(
     if step != "exact":
         path = _FALLBACK_PATHS[_FALLBACKS.index(step)]
     structure = _structural_factors(n, links, junctions.triads, beliefs.proba, model.pair_table, local, ~noise)
+    # multiplied into hosts once per frame (the same product: conditioning a product is the
+    # product of the conditioned factors), so each hypothesis merges only its unaries in
+    structure = _merge_subsumed(structure)
     for combo in sets:  # every hypothesis shares the structure
         axis_edges = set().union(*(set(cand.edges[i]) for i in combo)) if combo else set()
         # the axis edges are candidates', which are never pruned: one structure serves every hypothesis
@@ -967,10 +975,11 @@ def infer_labels(
         width_max = max(width_max, width)
         n_factors = max(n_factors, len(factors))
         try:
-            labels, score, log_z, bayes_tree = _map_and_evidence(factors, n, order)
+            split = _split_isolated(factors, n)
+            labels, score, log_z, bayes_tree = _map_and_evidence(factors, n, order, split)
         except RuntimeError:
             continue
-        results.append([combo, labels, None, factors, order, bayes_tree])
+        results.append([combo, labels, None, factors, order, bayes_tree, split])
         log_post.append(log_z)
     if not results:  # every hypothesis infeasible: nothing is folded
         labels = np.where(edges.outline, L, N).astype(np.int64)
@@ -988,7 +997,7 @@ def infer_labels(
     w = np.where(heavy, w, 0.0)
     w /= w.sum()
     for r, h in zip(results, heavy, strict=True):
-        r[2] = _marginals(r[3], n, r[4], r[5]) if h else np.zeros((n, 4))
+        r[2] = _marginals(r[3], n, r[4], r[5], r[6]) if h else np.zeros((n, 4))
     marg = np.tensordot(w, np.stack([r[2] for r in results]), axes=(0, 0))
     marg /= np.maximum(marg.sum(axis=1, keepdims=True), 1e-300)
     marg = np.maximum(marg, 1e-300) ** (1.0 / spec.marginal_temperature)
