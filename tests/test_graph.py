@@ -15,6 +15,7 @@ from foldsense.graph import (
     GraphSpec,
     _Factor,
     _closure_table,
+    _hypothesis_factors,
     _map_and_evidence,
     _merge_subsumed,
     _marginals,
@@ -128,6 +129,27 @@ def test_merging_subsumed_factors_keeps_the_product():
     for x in itertools.product(range(4), repeat=4):
         product = np.prod([f.table[tuple(x[k] for k in f.keys)] for f in factors])
         assert np.prod([f.table[tuple(x[k] for k in f.keys)] for f in merged]) == pytest.approx(product, rel=1e-12)
+
+
+def test_a_structure_merged_once_serves_every_hypothesis():
+    # infer_labels multiplies the frame's structural factors into hosts once and conditions them per
+    # hypothesis: the same distribution as conditioning the factors themselves
+    rng = np.random.default_rng(11)
+    n = 5
+    structure = [_Factor(k, rng.uniform(0.1, 1.0, size=(4,) * len(k)), "test")
+                 for k in [(0, 1, 2), (1, 2), (2, 3), (3, 4, 1), (4, 3), (0, 4)]]
+    unary = rng.dirichlet(np.ones(4), size=n)
+    noise = np.zeros(n, bool)
+    for axis in ({0}, {1, 4}, set()):
+        plain = _hypothesis_factors(structure, n, unary, axis, GraphSpec(), noise)
+        merged = _hypothesis_factors(_merge_subsumed(structure), n, unary, axis, GraphSpec(), noise)
+        assert len(merged) < len(plain)
+        labels, _, probs, log_z = _brute_force(plain, n)
+        m_labels, _, m_probs, m_log_z = _brute_force(merged, n)
+        np.testing.assert_array_equal(m_labels, labels)
+        np.testing.assert_allclose(m_probs, probs, atol=1e-12)
+        assert m_log_z == pytest.approx(log_z, abs=1e-12)
+        assert all(not set(f.keys) & axis for f in merged if len(f.keys) > 1)  # the axis left every clique
 
 
 def test_bad_factors_are_caught_before_gtsam(small_graph):
