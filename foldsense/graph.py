@@ -404,7 +404,7 @@ def _closure_table(k: int, violation: float) -> np.ndarray:
 @dataclass(frozen=True, slots=True)
 class _Factor:
     keys: tuple
-    table: np.ndarray | None  # shape (4,)*len(keys), max 1; None in a width check's scopes
+    table: np.ndarray | None  # shape (4,)*len(keys), max 1 (≤ 1 for a merged host); None in a width check's scopes
     family: str
 
 
