@@ -520,6 +520,8 @@ def extend_along_outline(
     inner_band_px: tuple[float, float] = (3.0, 13.0),
     outer_band_px: tuple[float, float] = (4.0, 10.0),
     max_outer_share: float = 0.8,
+    hug_px: float = 2.0,
+    hug_gap_frac: float = 0.1,
     window_frac: float = 0.03,
     end_share: float = 0.25,
 ) -> np.ndarray:
@@ -528,8 +530,11 @@ def extend_along_outline(
     A straight fold is often cut into several outline edges (noise, a small bend, a fragment at
     a corner), and the chosen candidate may cover only some of them. The axis is a stretch of the
     outline where the cloth just inside is the doubled fold: walking out along the axis's line
-    from each end, the fold goes on while the band just inside lies on the garment, the band
-    just outside does not, and the inside height (averaged over a ``window_frac·max_dx`` window)
+    from each end, the fold goes on while the band just inside lies on the garment, the line
+    still hugs the outline (the garment goes on ``hug_px`` inside it, notches shorter than
+    ``hug_gap_frac·max_dx`` bridged: past the fold's end, an outline bending away by a few
+    degrees still passes the bands' tests for tens of pixels), the band just
+    outside does not, and the inside height (averaged over a ``window_frac·max_dx`` window)
     stays above ``ratio`` times its median over the last ``end_share`` of the axis. Where the
     outline turns away, or the lower layer's single thickness continues the line, that fails.
     The axis is never shortened: heights along one fold vary too much (bulges, hems, pockets) to
@@ -544,10 +549,11 @@ def extend_along_outline(
         The axis ((x1, y1), (x2, y2)) in pixels.
     max_dx : float
         The garment's horizontal extent (pixels).
-    ratio, reach_frac, inner_band_px, outer_band_px, max_outer_share, window_frac, end_share
+    ratio, reach_frac, inner_band_px, outer_band_px, max_outer_share, hug_px, hug_gap_frac, window_frac, end_share
         The tests above: the inside height's share of the end's; how far out to look (a fraction
         of ``max_dx``); the bands inside and outside the line (pixels from it); the largest
-        garment share of the outside band; the averaging window (a fraction of ``max_dx``); the
+        garment share of the outside band; the hug test's distance inside the line (pixels; 0 =
+        off) and the longest gap it bridges (a fraction of ``max_dx``); the averaging window (a fraction of ``max_dx``); the
         part of the axis the reference height comes from.
 
     Returns
@@ -582,6 +588,10 @@ def extend_along_outline(
     values = np.where(on, height[yi, xi], np.nan)
     finite = np.isfinite(values)
     inner_share = on.mean(axis=1)
+    # the line hugs the outline: the garment goes on ``hug_px`` inside it, but for short notches
+    hug = garment_at(line + hug_px * normal)[2] if hug_px > 0 else np.ones(len(s), bool)
+    bridge = max(1, int(round(hug_gap_frac * max_dx)))
+    hug = ndimage.minimum_filter1d(ndimage.maximum_filter1d(hug.astype(np.uint8), bridge), bridge).astype(bool)
     outer = np.linspace(*outer_band_px, 4)
     outer_share = garment_at(line[:, None, :] - outer[None, :, None] * normal)[2].mean(axis=1)
     window = max(5, int(round(window_frac * max_dx)) | 1)
@@ -599,7 +609,7 @@ def extend_along_outline(
         i = start
         while 0 <= i + step < len(s):
             j = i + step
-            if inner_share[j] <= 0.5 or outer_share[j] >= max_outer_share or inside_height[j] < ratio * level:
+            if inner_share[j] <= 0.5 or not hug[j] or outer_share[j] >= max_outer_share or inside_height[j] < ratio * level:
                 break
             i = j
         if i != start:

@@ -223,6 +223,32 @@ def test_an_axis_is_lengthened_along_the_fold_and_no_further():
     assert 390 <= out[1, 0] <= 400
 
 
+def test_an_axis_lengthened_on_the_height_map_stops_where_the_outline_bends_away():
+    # doubled cloth (6 mm) everywhere, so only the outline's course can stop the line; max_dx 350
+    shape = (300, 500)
+    rows, cols = np.mgrid[: shape[0], : shape[1]]
+    # the top outline runs along y = 100 to x = 300, then slopes into the garment (0.2 px per px)
+    top = np.where(cols <= 300, 100.0, 100.0 + 0.2 * (cols - 300))
+    garment = (rows >= top) & (rows < 250) & (cols >= 50) & (cols < 450)
+    height = np.where(garment, np.float32(0.006), np.float32(0.0))
+    axis = np.array([[150.0, 100.0], [250.0, 100.0]])
+    out = extend_along_outline(height, garment, axis, max_dx=350.0)
+    np.testing.assert_allclose(out[:, 1], 100.0)
+    assert abs(out[0, 0] - 50) <= 3  # the garment's corner
+    # 2 px inside the line leaves the garment 10 px past the bend; the old band test (cloth
+    # anywhere 3–13 px inside) would have run on ~40 px further
+    assert 300 <= out[1, 0] <= 315
+    assert extend_along_outline(height, garment, axis, max_dx=350.0, hug_px=0.0)[1, 0] > 330
+    # on a straight outline, a notch 15 px wide and 4 px deep (under hug_gap_frac·max_dx = 35 px)
+    # does not stop it: the line runs on to the garment's far corner
+    notched = (rows >= 100) & (rows < 250) & (cols >= 50) & (cols < 450) & ~((rows < 104) & (cols >= 200) & (cols < 215))
+    out = extend_along_outline(np.where(notched, np.float32(0.006), np.float32(0.0)), notched,
+                               np.array([[250.0, 100.0], [330.0, 100.0]]), max_dx=350.0)
+    assert 445 <= out[1, 0] <= 450
+    assert extend_along_outline(np.where(notched, np.float32(0.006), np.float32(0.0)), notched,
+                                np.array([[150.0, 100.0], [190.0, 100.0]]), max_dx=350.0, hug_gap_frac=0.0)[1, 0] < 200
+
+
 def test_an_axis_is_lengthened_over_the_outline_edges_continuing_it():
     # max_dx = 100 px: pieces along y = 50 within 3 px and 10 degrees of the line, gaps under 15 px
     segments = [
