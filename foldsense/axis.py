@@ -212,15 +212,37 @@ class AxisCandidates:
     def __len__(self) -> int:
         return len(self.edges)
 
-    def same_axis(self, i: int, j: int, tol_frac: float = 0.05) -> bool:
+    def same_axis(self, i: int, j: int, tol_frac: float = 0.05, max_angle_deg: float = 10.0) -> bool:
         """Whether candidates i and j are two readings of one fold: they share an outline edge
-        (runs ending at different corners of the same outline), or their segments lie within
+        (runs ending at different corners of the same outline), their segments lie within
         ``tol_frac·max_dx`` of each other end to end (symmetric Hausdorff distance; one fold
-        detected as two runs, e.g. either side of a break in its outline). Two folds cannot share
+        detected as two runs, e.g. either side of a break in its outline), or they lie along one
+        line and overlap (within ``max_angle_deg``, each one's ends within ``tol_frac·max_dx`` of
+        the other's line, their extents along it overlapping: one fold read with two extents,
+        which the lengthening of the chosen axes then brings together). Two folds cannot share
         a line, so at most one of them is an axis."""
         if set(self.edges[i]) & set(self.edges[j]):
             return True
-        return self.max_dx > 0 and segment_hausdorff(self.segment[i], self.segment[j]) < tol_frac * self.max_dx
+        if not self.max_dx > 0:
+            return False
+        a, b = np.asarray(self.segment[i], float), np.asarray(self.segment[j], float)
+        if segment_hausdorff(a, b) < tol_frac * self.max_dx:
+            return True
+        return _overlap_along_one_line(a, b, max_angle_deg, tol_frac * self.max_dx)
+
+
+def _overlap_along_one_line(a: np.ndarray, b: np.ndarray, max_angle_deg: float, offset_px: float) -> bool:
+    """Whether segments a and b (2, 2) are within ``max_angle_deg`` of parallel, each one's ends
+    within ``offset_px`` of the other's line, and their extents along a's line overlap."""
+    da, db = a[1] - a[0], b[1] - b[0]
+    la, lb = float(np.hypot(*da)), float(np.hypot(*db))
+    if la < 1e-9 or lb < 1e-9 or abs(float(da @ db)) < np.cos(np.radians(max_angle_deg)) * la * lb:
+        return False
+    na, nb = np.array([-da[1], da[0]]) / la, np.array([-db[1], db[0]]) / lb
+    if max(np.abs((b - a[0]) @ na).max(), np.abs((a - b[0]) @ nb).max()) > offset_px:
+        return False
+    along = (b - a[0]) @ (da / la)
+    return bool(along.max() > 0.0 and along.min() < la)
 
 
 def axis_candidates(

@@ -200,6 +200,27 @@ def test_two_readings_of_one_fold_line_are_one_axis():
     assert select_axes(unscaled, 2, model).chosen.tolist() == [0, 1]
 
 
+def test_one_fold_read_with_two_extents_is_one_axis():
+    """Runs along one line whose extents overlap are one fold even when their ends are far apart
+    (Hausdorff 60 px against 0.05·max_dx = 5 px); a parallel line 10 px off, a run beyond the
+    first's end on its line and a line crossing it at 20° are other axes."""
+    from foldsense.axis import AxisCandidates
+
+    segments = np.array([
+        [[0, 0], [100, 0]],
+        [[30, 1], [160, 3]],  # along it, overlapping 30–100: the same fold
+        [[30, 10], [160, 10]],  # parallel, 10 px off
+        [[120, 0], [200, 0]],  # on its line, past its end
+        [[20, 0], [120, 36.4]],  # from its line at 20°
+    ], float)
+    reading = axis_candidates(_edges(RECT, [True] * 4), _junctions(RECT_CORNERS), _beliefs([])).corners
+    cand = AxisCandidates(tuple((k,) for k in range(5)), np.zeros(5, np.int64), np.zeros(5, np.int64), segments,
+                          np.zeros((5, len(AXIS_FEATURE_NAMES))), reading, max_dx=100.0)
+    assert cand.same_axis(0, 1) and cand.same_axis(1, 0)
+    assert not any(cand.same_axis(0, j) or cand.same_axis(j, 0) for j in (2, 3, 4))
+    assert select_axes(cand, 2, _FixedProbability([0.9, 0.8, 0.7, 0.6, 0.5])).chosen.tolist() == [0, 2]
+
+
 def test_the_shipped_svm_loads():
     model = AxisModel.default()
     assert model.degree == 5 and model.support_vectors.shape[1] == len(AXIS_FEATURE_NAMES)
