@@ -13,10 +13,10 @@ The paper states rules 1–2 as "arrow-1 or L" / "arrow-2 or L" with the axis dr
 here the orientation of the edges (the garment on their left) fixes which end is which, and the
 arrow's own reading names its axis edge, so the rule holds whatever the chirality convention.
 Candidates are ranked by an SVM (polynomial kernel of degree 5, (γ⟨x, y⟩ + 1)^5, Platt probabilities) on the
-paper's four features (:data:`AXIS_FEATURE_NAMES`). With a known number of folds k the top k are
-taken; with an unknown number every candidate is classified on its own. A candidate that is
-another reading of a better one (sharing an outline edge with it, or lying along its line within
-0.05·max_dx) is dropped.
+paper's four features and five more (:data:`AXIS_FEATURE_NAMES`). With a known number of folds k
+the top k are taken; with an unknown number every candidate is classified on its own. A candidate
+that is another reading of a better one (sharing an outline edge with it, lying within 0.05·max_dx
+of it, or along its line overlapping it: :meth:`AxisCandidates.same_axis`) is dropped.
 """
 
 from __future__ import annotations
@@ -55,16 +55,19 @@ __all__ = [
 CORNER_TYPES = ("L", "I", "arrow", "T")
 """What an outline corner is read as."""
 
-AXIS_FEATURE_NAMES = ("N_ar", "W_r", "L_a", "N_c", "P_ar", "H_r", "S", "B_r")
+AXIS_FEATURE_NAMES = ("N_ar", "W_r", "L_a", "N_c", "P_ar", "H_r", "S", "B_r", "D_p")
 """The SVM's inputs. The paper's four: arrows at the candidate's ends (0–2); its mean depth step
 over the largest candidate's; the distance between its ends over ``max_dx``; arrows at the ends of
-other candidates. Four more: the summed probability of the arrow readings at its ends; its mean
+other candidates. Five more: the summed probability of the arrow readings at its ends; its mean
 near-side height over the median of all outline edges' (a fold stands two layers high); the
 largest distance of its run's corners from the straight segment, over the segment's length (an
-axis is straight); and the share of the outline lying beyond the candidate's line, on its table
+axis is straight); the share of the outline lying beyond the candidate's line, on its table
 side, by more than ``0.03·max_dx`` (folding along a line turns over all the cloth beyond it, so
 the folded garment lies on one side of each fold line: 98 % of true axes have B_r ≤ 0.02, 40 % of
-other candidates more; training seeds 100,000–100,079)."""
+other candidates more; training seeds 100,000–100,079); and the distance to the nearest interior
+edge running along it on the garment's side, over ``max_dx``, capped at 0.2 (an open side shows
+both layers' edges a few pixels apart: within 0.06 for 12 % of wrong and 3 % of right candidates
+among the five best of 300 one-fold training scenes)."""
 
 _CID = {name: i for i, name in enumerate(JUNCTION_CLASSES)}
 _STRAIGHT_DEG = 150.0  # a two-edge corner at least this open is an I
@@ -194,7 +197,7 @@ class AxisCandidates:
         The corners at its two ends (indices into ``junctions.corners``).
     segment : (A, 2, 2) float64
         From the start corner's tip to the end corner's tip (pixels).
-    features : (A, 4) float64
+    features : (A, F) float64
         :data:`AXIS_FEATURE_NAMES`.
     corners : CornerReading
     max_dx : float
@@ -330,7 +333,36 @@ def _axis_features(edges, reading, runs, starts, ends, segment) -> np.ndarray:
             norm = max(float(np.hypot(*d)), 1e-9)
             rel = pts - segment[k, 0]
             straight[k] = float(np.abs(rel[:, 0] * d[1] - rel[:, 1] * d[0]).max()) / norm**2
-    return np.stack([n_ar, w_r, l_a, n_c, p_ar, h_r, straight, _beyond_share(edges, segment)], axis=1)
+    return np.stack([n_ar, w_r, l_a, n_c, p_ar, h_r, straight, _beyond_share(edges, segment), _parallel_inner_gap(edges, segment)],
+                    axis=1)
+
+
+def _parallel_inner_gap(edges: Edges, segment: np.ndarray, max_angle_deg: float = 15.0, min_overlap: float = 0.2,
+                        cap_frac: float = 0.2) -> np.ndarray:
+    """Per candidate: the distance from its line to the nearest interior edge running along it on
+    the garment's side (within ``max_angle_deg``, overlapping at least ``min_overlap`` of its
+    length), over ``max_dx`` and capped at ``cap_frac``. Along an open side the two layers' edges
+    run side by side, a few pixels apart; a fold has one outline (its flap's far edge lies a flap's
+    width away)."""
+    inner = edges.segments[~edges.outline]
+    out = np.full(len(segment), cap_frac)
+    if len(inner) == 0 or len(segment) == 0 or not edges.max_dx > 0:
+        return out
+    d = segment[:, 1] - segment[:, 0]  # (A, 2)
+    length = np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-9)
+    u = d / length[:, None]
+    e = inner[:, 1] - inner[:, 0]  # (M, 2)
+    e_len = np.maximum(np.hypot(e[:, 0], e[:, 1]), 1e-9)
+    aligned = np.abs(u @ e.T) / e_len[None, :] >= np.cos(np.radians(max_angle_deg))  # (A, M)
+    rel = 0.5 * (inner[:, 0] + inner[:, 1])[None, :, :] - segment[:, None, 0, :]  # (A, M, 2)
+    # the garment lies left of p → q as displayed (y down): the cross product is negative there
+    offset = -(u[:, None, 0] * rel[..., 1] - u[:, None, 1] * rel[..., 0])
+    t0 = np.einsum("amk,ak->am", inner[None, :, 0, :] - segment[:, None, 0, :], u)
+    t1 = np.einsum("amk,ak->am", inner[None, :, 1, :] - segment[:, None, 0, :], u)
+    overlap = (np.minimum(np.maximum(t0, t1), length[:, None]) - np.maximum(np.minimum(t0, t1), 0.0)) / length[:, None]
+    near = aligned & (offset > 0) & (overlap >= min_overlap)
+    gap = np.where(near, offset / edges.max_dx, np.inf).min(axis=1)
+    return np.minimum(gap, cap_frac)
 
 
 def _beyond_share(edges: Edges, segment: np.ndarray, margin_frac: float = 0.03) -> np.ndarray:

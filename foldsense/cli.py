@@ -114,14 +114,15 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _models_in(folder: Path) -> tuple:
-    """The junction dictionary and the axis SVM in a model folder (None for what it lacks: the
-    shipped model stands in), so that each model is trained on the output of the ones before it."""
+def _models_in(folder: Path, axis: bool = True) -> tuple:
+    """The junction dictionary and (with ``axis``) the axis SVM in a model folder (None for what it
+    lacks: the shipped model stands in), so that each model is trained on the output of the ones
+    before it. The SVM being retrained is not read: its old file may hold other features."""
     from .axis import AXIS_MODEL_FILE, AxisModel
     from .dictionary import FOREST_FILES, JunctionDictionary
 
     dictionary = JunctionDictionary.load(folder) if all((folder / f).is_file() for f in FOREST_FILES.values()) else None
-    axis_model = AxisModel.load(folder / AXIS_MODEL_FILE) if (folder / AXIS_MODEL_FILE).is_file() else None
+    axis_model = AxisModel.load(folder / AXIS_MODEL_FILE) if axis and (folder / AXIS_MODEL_FILE).is_file() else None
     return dictionary, axis_model
 
 
@@ -199,7 +200,7 @@ def main(argv: list[str] | None = None) -> int:
                 # the SVM reads the forests' output, so it is trained after them, on other seeds
                 axis_config = AxisTrainingConfig(scenes=args.scenes, seed=args.seed,
                                                  first_seed=100_000 if args.first_seed is None else args.first_seed)
-                dictionary, _ = _models_in(out)
+                dictionary, _ = _models_in(out, axis=False)
                 model = train_axis_model(axis_config, out, progress=args.progress, dictionary=dictionary)
                 print(f"axis SVM: C = {model.metadata['best_C']}, cross-validated F1 {model.metadata['cv_f1']:.3f}, "
                       f"{model.metadata['candidates']} candidates ({model.metadata['true_axes']} axes) -> {out}")

@@ -79,6 +79,20 @@ def test_the_outline_beyond_a_candidates_line():
     assert 0.15 < by_run[(3,)] < 0.6
 
 
+def test_an_interior_edge_along_a_candidate_on_the_garments_side():
+    # the rectangle (max_dx 100) with interior edges: one 4 px inside D → C (y = 56) along most of
+    # it, one 4 px outside A → D's line (x = -4, the table side), one down the middle (x = 50)
+    inner = [[(10, 56), (90, 56)], [(-4, 10), (-4, 50)], [(50, 10), (50, 50)]]
+    cand = axis_candidates(_edges(RECT + inner, [True] * 4 + [False] * 3), _junctions(RECT_CORNERS), _beliefs([]))
+    gap = dict(zip(cand.edges, cand.features[:, AXIS_FEATURE_NAMES.index("D_p")], strict=True))
+    np.testing.assert_allclose(gap[(1,)], 0.04)  # 4 px over max_dx
+    # A → D: the edge on its table side does not count, the middle one is 50 px in; C → B sees
+    # only the middle one: both capped at 0.2
+    np.testing.assert_allclose([gap[(0,)], gap[(2,)]], 0.2)
+    # B → A (y = 0) sees the edge at y = 56 along it, 56 px in: beyond the cap
+    np.testing.assert_allclose(gap[(3,)], 0.2)
+
+
 def test_a_straight_corner_is_passed_and_may_end_a_run():
     # the edge D → C broken in two collinear pieces at M
     m = (50, 60)
