@@ -270,8 +270,8 @@ def test_an_axis_lengthened_on_the_height_map_stops_where_the_outline_bends_away
     out = extend_along_outline(height, garment, axis, max_dx=350.0)
     np.testing.assert_allclose(out[:, 1], 100.0)
     assert abs(out[0, 0] - 50) <= 3  # the garment's corner
-    # 2 px inside the line leaves the garment 10 px past the bend; the old band test (cloth
-    # anywhere 3–13 px inside) would have run on ~40 px further
+    # 2 px inside the line leaves the garment 10 px past the bend; the bands' test alone (cloth
+    # anywhere 3–13 px inside) runs on to x = 335
     assert 300 <= out[1, 0] <= 315
     assert extend_along_outline(height, garment, axis, max_dx=350.0, hug_px=0.0)[1, 0] > 330
     # on a straight outline, a notch 15 px wide and 4 px deep (under hug_gap_frac·max_dx = 35 px)
