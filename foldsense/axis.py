@@ -236,16 +236,21 @@ class AxisCandidates:
 
 def _overlap_along_one_line(a: np.ndarray, b: np.ndarray, max_angle_deg: float, offset_px: float) -> bool:
     """Whether segments a and b (2, 2) are within ``max_angle_deg`` of parallel, each one's ends
-    within ``offset_px`` of the other's line, and their extents along a's line overlap."""
-    da, db = a[1] - a[0], b[1] - b[0]
-    la, lb = float(np.hypot(*da)), float(np.hypot(*db))
-    if la < 1e-9 or lb < 1e-9 or abs(float(da @ db)) < np.cos(np.radians(max_angle_deg)) * la * lb:
+    within ``offset_px`` of the other's line, and their extents along a's line overlap. In plain
+    floats: it runs for every pair of candidates the axis choice and the graph's pool compare."""
+    (ax, ay), (bx, by) = a[0].tolist(), a[1].tolist()
+    (cx, cy), (dx, dy) = b[0].tolist(), b[1].tolist()
+    ux, uy, vx, vy = bx - ax, by - ay, dx - cx, dy - cy
+    la, lb = math.hypot(ux, uy), math.hypot(vx, vy)
+    if la < 1e-9 or lb < 1e-9 or abs(ux * vx + uy * vy) < math.cos(math.radians(max_angle_deg)) * la * lb:
         return False
-    na, nb = np.array([-da[1], da[0]]) / la, np.array([-db[1], db[0]]) / lb
-    if max(np.abs((b - a[0]) @ na).max(), np.abs((a - b[0]) @ nb).max()) > offset_px:
+    ux, uy, vx, vy = ux / la, uy / la, vx / lb, vy / lb
+    off_b = max(abs((cx - ax) * uy - (cy - ay) * ux), abs((dx - ax) * uy - (dy - ay) * ux))
+    off_a = max(abs((ax - cx) * vy - (ay - cy) * vx), abs((bx - cx) * vy - (by - cy) * vx))
+    if max(off_a, off_b) > offset_px:
         return False
-    along = (b - a[0]) @ (da / la)
-    return bool(along.max() > 0.0 and along.min() < la)
+    along_c, along_d = (cx - ax) * ux + (cy - ay) * uy, (dx - ax) * ux + (dy - ay) * uy
+    return max(along_c, along_d) > 0.0 and min(along_c, along_d) < la
 
 
 def axis_candidates(
