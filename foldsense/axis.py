@@ -22,7 +22,9 @@ of it, or along its line overlapping it: :meth:`AxisCandidates.same_axis`) is dr
 from __future__ import annotations
 
 import functools
+import itertools
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -232,6 +234,17 @@ class AxisCandidates:
         if segment_hausdorff(a, b) < tol_frac * self.max_dx:
             return True
         return _overlap_along_one_line(a, b, max_angle_deg, tol_frac * self.max_dx)
+
+    def distinct(self, order) -> Iterator[int]:
+        """The candidates in ``order``, each skipped that is another reading of one yielded before
+        (:meth:`same_axis`)."""
+        kept: list[int] = []
+        for i in order:
+            i = int(i)
+            if any(self.same_axis(i, j) for j in kept):
+                continue
+            kept.append(i)
+            yield i
 
 
 def _overlap_along_one_line(a: np.ndarray, b: np.ndarray, max_angle_deg: float, offset_px: float) -> bool:
@@ -556,15 +569,10 @@ def select_axes(candidates: AxisCandidates, n_folds: int | None = None, model: A
         raise ValueError(f"n_folds must be None or at least 0, not {n_folds}")
     model = model or AxisModel.default()
     p = model.probability(candidates.features) if len(candidates) else np.zeros(0)
-    chosen: list[int] = []
-    for i in np.argsort(-p, kind="stable"):
-        if n_folds is not None and len(chosen) >= n_folds:
-            break
-        if n_folds is None and p[i] <= 0.5:
-            break
-        if any(candidates.same_axis(int(i), j) for j in chosen):
-            continue
-        chosen.append(int(i))
+    order = np.argsort(-p, kind="stable")
+    if n_folds is None:
+        order = order[p[order] > 0.5]
+    chosen = list(itertools.islice(candidates.distinct(order), n_folds))  # n_folds None: all of them
     return Axes(np.asarray(chosen, np.int64), p, candidates)
 
 
@@ -648,9 +656,11 @@ def extend_along_outline(
     finite = np.isfinite(values)
     inner_share = on.mean(axis=1)
     # the line hugs the outline: the garment goes on ``hug_px`` inside it, but for short notches
-    hug = garment_at(line + hug_px * normal)[2] if hug_px > 0 else np.ones(len(s), bool)
-    bridge = max(1, int(round(hug_gap_frac * max_dx)))
-    hug = ndimage.minimum_filter1d(ndimage.maximum_filter1d(hug.astype(np.uint8), bridge), bridge).astype(bool)
+    hug = np.ones(len(s), bool)
+    if hug_px > 0:
+        bridge = max(1, int(round(hug_gap_frac * max_dx)))
+        hug = garment_at(line + hug_px * normal)[2].astype(np.uint8)
+        hug = ndimage.minimum_filter1d(ndimage.maximum_filter1d(hug, bridge), bridge).astype(bool)
     outer = np.linspace(*outer_band_px, 4)
     outer_share = garment_at(line[:, None, :] - outer[None, :, None] * normal)[2].mean(axis=1)
     window = max(5, int(round(window_frac * max_dx)) | 1)

@@ -845,13 +845,7 @@ def _hypotheses(axes: Axes, n_folds: int | None, spec: GraphSpec) -> tuple[list,
     """
     cand = axes.candidates
     p = np.clip(axes.probability, 1e-4, 1 - 1e-4)
-    top = []
-    for i in np.argsort(-p, kind="stable"):
-        if any(cand.same_axis(int(i), j) for j in top):
-            continue
-        top.append(int(i))
-        if len(top) >= spec.hypotheses:
-            break
+    top = list(itertools.islice(cand.distinct(np.argsort(-p, kind="stable")), spec.hypotheses))
     sizes = [n_folds] if (n_folds is not None and spec.has("axis_count")) else [0, 1, 2]
     sets, logp = [], []
     for k in sizes:
