@@ -52,6 +52,15 @@ def test_two_fold_invariants(seed):
     assert (scene.layers.sum(axis=(1, 2)) > 200).all()
 
 
+def test_a_fold_line_geos_cannot_cut_is_redrawn():
+    # seed 435,011's first fold leaves a footprint on which one of the second fold's lines raised
+    # GEOS's TopologyException out of make_scene
+    scene = make_scene(435_011, n_folds=2)
+    assert scene.n_folds == 2
+    _check_masks(scene)
+    _check_axes_on_outline(scene)
+
+
 def test_sequential_folds_may_overlap():
     for seed in range(300, 310):
         scene = make_scene(seed, n_folds=2, sequential=True)

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from shapely import affinity
+from shapely.errors import GEOSException
 from shapely.geometry import LineString, MultiPolygon, Polygon
 from shapely.geometry.base import BaseGeometry
 from shapely.ops import unary_union
@@ -201,33 +202,45 @@ def sample_fold(
     outline and the flap is one piece of cloth); the flap must turn over a fraction of the
     unfolded area within ``fraction_range``. Unless ``allow_refold``, the flap may contain
     only lower-layer cloth and must land clear of earlier flaps (non-overlapping folds, each
-    flap fully visible); earlier axes must stay where they are in either case.
+    flap fully visible); earlier axes must stay where they are in either case. A line along
+    which GEOS cannot cut the footprint (a topology error on a nearly self-touching outline) is
+    one more line that does not fit.
     """
     foot = garment.footprint
     radius = float(np.sqrt(foot.area / np.pi))
     for _ in range(tries):
-        angle = rng.uniform(0.0, 2.0 * np.pi)
-        normal = np.array([np.cos(angle), np.sin(angle)])
-        proj = np.asarray(foot.exterior.coords if foot.geom_type == "Polygon" else foot.convex_hull.exterior.coords) @ normal
-        offset = float(rng.uniform(proj.min(), proj.max()))
-        chord = foot.intersection(_line(normal, offset, 10.0 * radius + abs(offset)))
-        if chord.geom_type != "LineString" or chord.length < 0.15 * radius:
+        try:
+            folded = _try_fold(garment, foot, radius, area_unfolded, fraction_range, rng, allow_refold)
+        except GEOSException:
             continue
-        # earlier axes must lie entirely on the staying side
-        if any((f.axis @ normal - offset).min() < 1e-4 for f in garment.folds):
-            continue
-        flap_side = _half_plane(normal, offset, -1.0, 10.0 * radius + abs(offset))
-        on_flap = [p for p in garment.pieces if p.shape.intersection(flap_side).area > _EPS_AREA]
-        if not allow_refold and any(p.moved_by >= 0 for p in on_flap):
-            continue
-        folded = fold(garment, normal, offset, area_unfolded)
-        new = folded.folds[-1]
-        if not fraction_range[0] <= new.flap_fraction <= fraction_range[1]:
-            continue
-        if not allow_refold and garment.folds:
-            moved = unary_union([p.shape for p in folded.pieces if p.moved_by == len(garment.folds)])
-            earlier = unary_union([p.shape for p in garment.pieces if p.moved_by >= 0])
-            if moved.intersection(earlier).area > _EPS_AREA * 100:
-                continue
-        return folded
+        if folded is not None:
+            return folded
     return None
+
+
+def _try_fold(garment, foot, radius, area_unfolded, fraction_range, rng, allow_refold):
+    """One random line for :func:`sample_fold`: the folded garment, or None if the line does not fit."""
+    angle = rng.uniform(0.0, 2.0 * np.pi)
+    normal = np.array([np.cos(angle), np.sin(angle)])
+    proj = np.asarray(foot.exterior.coords if foot.geom_type == "Polygon" else foot.convex_hull.exterior.coords) @ normal
+    offset = float(rng.uniform(proj.min(), proj.max()))
+    chord = foot.intersection(_line(normal, offset, 10.0 * radius + abs(offset)))
+    if chord.geom_type != "LineString" or chord.length < 0.15 * radius:
+        return None
+    # earlier axes must lie entirely on the staying side
+    if any((f.axis @ normal - offset).min() < 1e-4 for f in garment.folds):
+        return None
+    flap_side = _half_plane(normal, offset, -1.0, 10.0 * radius + abs(offset))
+    on_flap = [p for p in garment.pieces if p.shape.intersection(flap_side).area > _EPS_AREA]
+    if not allow_refold and any(p.moved_by >= 0 for p in on_flap):
+        return None
+    folded = fold(garment, normal, offset, area_unfolded)
+    new = folded.folds[-1]
+    if not fraction_range[0] <= new.flap_fraction <= fraction_range[1]:
+        return None
+    if not allow_refold and garment.folds:
+        moved = unary_union([p.shape for p in folded.pieces if p.moved_by == len(garment.folds)])
+        earlier = unary_union([p.shape for p in garment.pieces if p.moved_by >= 0])
+        if moved.intersection(earlier).area > _EPS_AREA * 100:
+            return None
+    return folded
