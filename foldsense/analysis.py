@@ -204,7 +204,7 @@ def analyze(
     tick("junctions")
     beliefs = classify_junctions(junctions, dictionary)
     tick("dictionary")
-    candidates = axis_candidates(edges, junctions, beliefs)
+    candidates = axis_candidates(edges, junctions, beliefs, height=frame.height, garment_mask=frame.garment_mask)
     axes = select_axes(candidates, None if n_folds is None else int(n_folds), axis_model)
     tick("axis")
     affinity = layer_affinity(junctions, beliefs)

@@ -57,10 +57,10 @@ __all__ = [
 CORNER_TYPES = ("L", "I", "arrow", "T")
 """What an outline corner is read as."""
 
-AXIS_FEATURE_NAMES = ("N_ar", "W_r", "L_a", "N_c", "P_ar", "H_r", "S", "B_r", "D_p")
+AXIS_FEATURE_NAMES = ("N_ar", "W_r", "L_a", "N_c", "P_ar", "H_r", "S", "B_r", "D_p", "H_b")
 """The SVM's inputs. The paper's four: arrows at the candidate's ends (0–2); its mean depth step
 over the largest candidate's; the distance between its ends over ``max_dx``; arrows at the ends of
-other candidates. Five more: the summed probability of the arrow readings at its ends; its mean
+other candidates. Six more: the summed probability of the arrow readings at its ends; its mean
 near-side height over the median of all outline edges' (a fold stands two layers high); the
 largest distance of its run's corners from the straight segment, over the segment's length (an
 axis is straight); the share of the outline lying beyond the candidate's line, on its table
@@ -69,7 +69,11 @@ the folded garment lies on one side of each fold line: 98 % of true axes have B_
 other candidates more; training seeds 100,000–100,079); and the distance to the nearest interior
 edge running along it on the garment's side, over ``max_dx``, capped at 0.2 (an open side shows
 both layers' edges a few pixels apart: within 0.06 for 12 % of wrong and 3 % of right candidates
-among the five best of 300 one-fold training scenes)."""
+among the five best of 300 one-fold training scenes); and the median height of the cloth in a band
+10–25 px inside the candidate over the garment's lower-quartile height, capped at 4 (a fold's flap
+doubles the cloth beside it, an unfolded garment's straight side has one layer there; the band
+starts past the step's blur and a hem standing high along the edge: median 1.86 for true axes, 1.19
+for the candidates of unfolded garments, training seeds 434,000–434,299)."""
 
 _CID = {name: i for i, name in enumerate(JUNCTION_CLASSES)}
 _STRAIGHT_DEG = 150.0  # a two-edge corner at least this open is an I
@@ -267,7 +271,13 @@ def _overlap_along_one_line(a: np.ndarray, b: np.ndarray, max_angle_deg: float, 
 
 
 def axis_candidates(
-    edges: Edges, junctions: Junctions, beliefs: JunctionBeliefs, *, max_run: int = 8
+    edges: Edges,
+    junctions: Junctions,
+    beliefs: JunctionBeliefs,
+    *,
+    height: np.ndarray | None = None,
+    garment_mask: np.ndarray | None = None,
+    max_run: int = 8,
 ) -> AxisCandidates:
     """Axis candidates by the rules of Sect. 5.1, and their SVM features.
 
@@ -275,6 +285,12 @@ def axis_candidates(
     ----------
     edges, junctions, beliefs
         The outputs of the edge, junction and dictionary stages.
+    height : (H, W) float, optional
+        Height above the table (metres, NaN where unknown): the depth stage's ``DepthFrame.height``.
+    garment_mask : (H, W) bool, optional
+        The depth stage's ``DepthFrame.garment_mask``. With ``height`` it gives the feature
+        ``H_b``; without them ``H_b`` reads 1 (one layer: no double layer measured), which the
+        shipped SVM was not trained on.
     max_run : int
         Longest run of outline edges one candidate may span.
     """
@@ -317,6 +333,7 @@ def axis_candidates(
     starts_a, ends_a = np.asarray(starts, np.int64), np.asarray(ends, np.int64)
     segment = np.asarray(segs, float).reshape(-1, 2, 2)
     features = _axis_features(edges, reading, runs, starts_a, ends_a, segment)
+    features = np.column_stack([features, _double_layer_ratio(height, garment_mask, segment)])
     return AxisCandidates(tuple(runs), starts_a, ends_a, segment, features, reading, float(edges.max_dx))
 
 
@@ -381,6 +398,49 @@ def _parallel_inner_gap(edges: Edges, segment: np.ndarray, max_angle_deg: float 
     near = aligned & (offset > 0) & (overlap >= min_overlap)
     gap = np.where(near, offset / edges.max_dx, np.inf).min(axis=1)
     return np.minimum(gap, cap_frac)
+
+
+def _double_layer_ratio(height: np.ndarray | None, garment_mask: np.ndarray | None, segment: np.ndarray,
+                        band_px: tuple[float, float] = (10.0, 25.0), cap: float = 4.0) -> np.ndarray:
+    """Per candidate: the median height of the garment's pixels in a band ``band_px`` inside its
+    line, along its middle 80 %, over the garment's lower-quartile height (the 25th percentile's
+    lower neighbour among the cloth's pixels); 1 without a height map
+    or where the band holds no cloth, at most ``cap``.
+
+    The band is in pixels because what it must clear is: the step's blur at the outline (the
+    sensor's and the depth stage's few pixels) and a hem standing high along the edge. (As a
+    fraction of ``max_dx`` instead, 0.03–0.12 of it, the SVM's cross-validated F1 was 0.02–0.07
+    lower on 600 training scenes.)"""
+    out = np.ones(len(segment))
+    if height is None or garment_mask is None or len(segment) == 0:
+        return out
+    if height.shape != garment_mask.shape:
+        raise ValueError(f"height {height.shape} and garment_mask {garment_mask.shape} differ in shape")
+    on_cloth = np.flatnonzero(garment_mask.ravel())
+    cloth = height.ravel()[on_cloth[:: max(on_cloth.size // 20000, 1)]]
+    cloth = cloth[np.isfinite(cloth)]
+    if cloth.size == 0:
+        return out
+    quartile = (cloth.size - 1) // 4
+    reference = max(float(np.partition(cloth, quartile)[quartile]), 1e-4)
+    d = segment[:, 1] - segment[:, 0]  # (A, 2)
+    u = d / np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-9)[:, None]
+    normal = np.stack([u[:, 1], -u[:, 0]], axis=1)  # the garment's side: left of p → q as displayed
+    t = np.linspace(0.1, 0.9, 24)
+    depth_in = np.linspace(*band_px, 8)
+    along = segment[:, None, 0, :] + t[None, :, None] * d[:, None, :]  # (A, T, 2)
+    inward = depth_in[None, :, None] * normal[:, None, :]  # (A, S, 2)
+    rows, cols = pixel_index(along[:, :, None, :] + inward[:, None, :, :], garment_mask.shape)  # (A, T, S)
+    flat = (rows * garment_mask.shape[1] + cols).reshape(len(segment), -1)
+    values = np.where(garment_mask.ravel()[flat], height.ravel()[flat], np.nan)
+    # each row's median of its finite values by one sort (NaN sorts last): ~10× np.nanmedian's speed
+    values.sort(axis=1)
+    count = np.isfinite(values).sum(axis=1)
+    low = np.take_along_axis(values, np.maximum((count - 1) // 2, 0)[:, None], axis=1)[:, 0]
+    high = np.take_along_axis(values, (count // 2)[:, None], axis=1)[:, 0]
+    has = count > 0
+    out[has] = 0.5 * (low[has] + high[has]) / reference
+    return np.minimum(np.maximum(out, 0.0), cap)
 
 
 def _beyond_share(edges: Edges, segment: np.ndarray, margin_frac: float = 0.03) -> np.ndarray:

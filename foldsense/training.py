@@ -241,8 +241,8 @@ def collect_axis_samples(seeds, *, match_frac: float = 0.07, progress: bool = Tr
     from .axis import AXIS_FEATURE_NAMES, axis_candidates
 
     xs, ys, ss = [], [], []
-    for scene, _, edges, junctions, beliefs in _analysed_scenes(seeds, progress, dictionary):
-        cand = axis_candidates(edges, junctions, beliefs)
+    for scene, frame, edges, junctions, beliefs in _analysed_scenes(seeds, progress, dictionary):
+        cand = axis_candidates(edges, junctions, beliefs, height=frame.height, garment_mask=frame.garment_mask)
         if len(cand) == 0:
             continue
         seed = int(scene.seed)
@@ -343,10 +343,11 @@ def collect_edge_samples(seeds, *, progress: bool = True, dictionary=None, axis_
     from .truth import match_edges
 
     xs, ys, pair_labels = [], [], []
-    for scene, _, edges, junctions, beliefs in _analysed_scenes(seeds, progress, dictionary):
+    for scene, frame, edges, junctions, beliefs in _analysed_scenes(seeds, progress, dictionary):
         if len(edges) == 0:
             continue
-        axes = select_axes(axis_candidates(edges, junctions, beliefs), None, axis_model)
+        candidates = axis_candidates(edges, junctions, beliefs, height=frame.height, garment_mask=frame.garment_mask)
+        axes = select_axes(candidates, None, axis_model)
         affinity = layer_affinity(junctions, beliefs)
         label = match_edges(edges, scene).label.astype(np.int64)
         xs.append(edge_features(edges, junctions, affinity, axes))
