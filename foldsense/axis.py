@@ -70,10 +70,13 @@ other candidates more; training seeds 100,000–100,079); and the distance to th
 edge running along it on the garment's side, over ``max_dx``, capped at 0.2 (an open side shows
 both layers' edges a few pixels apart: within 0.06 for 12 % of wrong and 3 % of right candidates
 among the five best of 300 one-fold training scenes); and the median height of the cloth in a band
-10–25 px inside the candidate over the garment's lower-quartile height, capped at 4 (a fold's flap
-doubles the cloth beside it, an unfolded garment's straight side has one layer there; the band
-starts past the step's blur and a hem standing high along the edge: median 1.86 for true axes, 1.19
-for the candidates of unfolded garments, training seeds 434,000–434,299)."""
+10–25 px inside the candidate over the garment's median height, capped at 4 (a fold's flap doubles
+the cloth beside it, an unfolded garment's straight side has one layer there; the band starts past
+the step's blur and a hem standing high along the edge: median 1.25 for true axes, 1.01 for the
+candidates of unfolded garments, training seeds 434,000–434,299). Over the lower quartile instead
+the two lie further apart (1.86 / 1.19), but a real garment is not one even layer: the unfolded
+pants of ``cloD00023.png`` stand 5–19 mm high (quartiles 5.0 / 8.1 / 12.2 mm), and their long
+straight side read 1.79, a fold's value."""
 
 _CID = {name: i for i, name in enumerate(JUNCTION_CLASSES)}
 _STRAIGHT_DEG = 150.0  # a two-edge corner at least this open is an I
@@ -403,8 +406,8 @@ def _parallel_inner_gap(edges: Edges, segment: np.ndarray, max_angle_deg: float 
 def _double_layer_ratio(height: np.ndarray | None, garment_mask: np.ndarray | None, segment: np.ndarray,
                         band_px: tuple[float, float] = (10.0, 25.0), cap: float = 4.0) -> np.ndarray:
     """Per candidate: the median height of the garment's pixels in a band ``band_px`` inside its
-    line, along its middle 80 %, over the garment's lower-quartile height (the 25th percentile's
-    lower neighbour among the cloth's pixels); 1 without a height map
+    line, along its middle 80 %, over the garment's median height (the lower middle value of the
+    cloth's pixels); 1 without a height map
     or where the band holds no cloth, at most ``cap``.
 
     The band is in pixels because what it must clear is: the step's blur at the outline (the
@@ -421,8 +424,8 @@ def _double_layer_ratio(height: np.ndarray | None, garment_mask: np.ndarray | No
     cloth = cloth[np.isfinite(cloth)]
     if cloth.size == 0:
         return out
-    quartile = (cloth.size - 1) // 4
-    reference = max(float(np.partition(cloth, quartile)[quartile]), 1e-4)
+    middle = (cloth.size - 1) // 2
+    reference = max(float(np.partition(cloth, middle)[middle]), 1e-4)
     d = segment[:, 1] - segment[:, 0]  # (A, 2)
     u = d / np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-9)[:, None]
     normal = np.stack([u[:, 1], -u[:, 0]], axis=1)  # the garment's side: left of p → q as displayed

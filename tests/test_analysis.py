@@ -81,6 +81,16 @@ def test_unknown_count_and_zero_folds(scene_one_fold):
     assert unknown.n_folds is None and all(p > 0.5 for p in unknown.axis_probability)
 
 
+@pytest.mark.parametrize("method", ["dfs", "graph"])
+def test_the_unfolded_real_garments_show_no_fold(real_dir, method):
+    # the negatives: pants and a crumpled polo shirt lying unfolded (a waistband, seams
+    # and wrinkles the traps), read with the fold count unknown
+    for name in ("cloD00023.png", "cloD01158.png"):
+        res = fs.analyze(fs.load_depth(real_dir / name), method=method)
+        assert res.axes == [] and not res.upper_mask.any(), name
+        assert res.garment_mask.sum() > 20_000  # the garment was found, and nothing on it read as a fold
+
+
 def test_bad_input_through_analyze(scene_one_fold):
     with pytest.raises(fs.DepthShapeError):
         fs.analyze(np.zeros(10))

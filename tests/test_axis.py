@@ -94,8 +94,8 @@ def test_an_interior_edge_along_a_candidate_on_the_garments_side():
 
 
 def test_h_b_reads_the_double_layer_beside_a_fold_and_skips_a_hem():
-    # a 160 × 80 px garment of 3 mm cloth, doubled (6 mm) over its top 40 px as if folded along
-    # B → A, with a 9 mm hem 6 px wide along D → C
+    # a 160 × 80 px garment of 3 mm cloth, doubled (6 mm) over its top 30 px as if folded along
+    # B → A, with a 9 mm hem 6 px wide along D → C: 55 % of it one layer
     a, b, c, d = (20, 20), (180, 20), (180, 100), (20, 100)
     segs = [[a, d], [d, c], [c, b], [b, a]]
     edges = Edges(np.asarray(segs, float), np.full(4, 0.003), np.zeros(4), np.full(4, 0.003), np.zeros(4),
@@ -104,11 +104,11 @@ def test_h_b_reads_the_double_layer_beside_a_fold_and_skips_a_hem():
     mask = np.zeros((120, 200), bool)
     mask[20:100, 20:180] = True
     height[mask] = 0.003
-    height[20:60, 20:180] = 0.006
+    height[20:50, 20:180] = 0.006
     height[94:100, 20:180] = 0.009
     cand = axis_candidates(edges, _junctions(RECT_CORNERS), _beliefs([]), height=height, garment_mask=mask)
     h_b = dict(zip(cand.edges, cand.features[:, AXIS_FEATURE_NAMES.index("H_b")], strict=True))
-    np.testing.assert_allclose(h_b[(3,)], 2.0, rtol=1e-6)  # the fold: twice the lower quartile (3 mm)
+    np.testing.assert_allclose(h_b[(3,)], 2.0, rtol=1e-6)  # the fold: twice the median (3 mm)
     np.testing.assert_allclose(h_b[(1,)], 1.0, rtol=1e-6)  # the hemmed side: one layer 10–25 px in
     assert 1.0 <= h_b[(0,)] <= 2.0  # a side crossing the flap's edge
     # without a height map the feature reads one layer
