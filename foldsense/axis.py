@@ -13,7 +13,7 @@ The paper states rules 1–2 as "arrow-1 or L" / "arrow-2 or L" with the axis dr
 here the orientation of the edges (the garment on their left) fixes which end is which, and the
 arrow's own reading names its axis edge, so the rule holds whatever the chirality convention.
 Candidates are ranked by an SVM (polynomial kernel of degree 5, (γ⟨x, y⟩ + 1)^5, Platt probabilities) on the
-paper's four features and five more (:data:`AXIS_FEATURE_NAMES`). With a known number of folds k
+paper's four features and six more (:data:`AXIS_FEATURE_NAMES`). With a known number of folds k
 the top k are taken; with an unknown number every candidate is classified on its own. A candidate
 that is another reading of a better one (sharing an outline edge with it, lying within 0.05·max_dx
 of it, or along its line overlapping it: :meth:`AxisCandidates.same_axis`) is dropped.
@@ -33,7 +33,7 @@ from scipy import ndimage
 
 from .dictionary import JUNCTION_CLASSES, JunctionBeliefs, decode_label
 from .edges import Edges
-from .errors import ModelError
+from .errors import DepthShapeError, ModelError
 from .junctions import Junctions
 from .modelfile import array_digest, check_digest, read_model, shipped_model_path, write_model
 from .raster import pixel_index
@@ -70,9 +70,9 @@ other candidates more; training seeds 100,000–100,079); and the distance to th
 edge running along it on the garment's side, over ``max_dx``, capped at 0.2 (an open side shows
 both layers' edges a few pixels apart: within 0.06 for 12 % of wrong and 3 % of right candidates
 among the five best of 300 one-fold training scenes); and the median height of the cloth in a band
-10–25 px inside the candidate over the garment's median height, capped at 4 (a fold's flap doubles
+10–25 px inside the candidate over the garment's median height, capped at 1.6 (a fold's flap doubles
 the cloth beside it, an unfolded garment's straight side has one layer there; the band starts past
-the step's blur and a hem standing high along the edge: median 1.25 for true axes, 1.01 for the
+the step's blur and a hem standing high along the edge: median 1.25 for true axes, 1.00 for the
 candidates of unfolded garments, training seeds 434,000–434,299). Over the lower quartile instead
 the two lie further apart (1.86 / 1.19), but a real garment is not one even layer: the unfolded
 pants of ``cloD00023.png`` stand 5–19 mm high (quartiles 5.0 / 8.1 / 12.2 mm), and their long
@@ -404,21 +404,25 @@ def _parallel_inner_gap(edges: Edges, segment: np.ndarray, max_angle_deg: float 
 
 
 def _double_layer_ratio(height: np.ndarray | None, garment_mask: np.ndarray | None, segment: np.ndarray,
-                        band_px: tuple[float, float] = (10.0, 25.0), cap: float = 4.0) -> np.ndarray:
+                        band_px: tuple[float, float] = (10.0, 25.0), cap: float = 1.6) -> np.ndarray:
     """Per candidate: the median height of the garment's pixels in a band ``band_px`` inside its
     line, along its middle 80 %, over the garment's median height (the lower middle value of the
-    cloth's pixels); 1 without a height map
-    or where the band holds no cloth, at most ``cap``.
+    cloth's pixels); 1 without a height map or where the band holds no cloth; at most ``cap``.
 
     The band is in pixels because what it must clear is: the step's blur at the outline (the
     sensor's and the depth stage's few pixels) and a hem standing high along the edge. (As a
     fraction of ``max_dx`` instead, 0.03–0.12 of it, the SVM's cross-validated F1 was 0.02–0.07
-    lower on 600 training scenes.)"""
+    lower on 600 training scenes.) The cap keeps the SVM inside the values it was trained on: a
+    small flap lies on a garment whose median is one layer, so its axis reads 2–2.5, which few
+    training axes do (2 % above 2.0), and the degree-5 polynomial, extrapolating, put such axes
+    at P ≈ 0 even with arrows at both ends (capped at 4, one-fold scenes with 0.1–0.25 of the
+    garment folded: 39 axes right of 60 against 48 without the feature; capped at 1.5–1.6 the
+    cross-validated F1 was also 0.02 higher)."""
     out = np.ones(len(segment))
     if height is None or garment_mask is None or len(segment) == 0:
         return out
     if height.shape != garment_mask.shape:
-        raise ValueError(f"height {height.shape} and garment_mask {garment_mask.shape} differ in shape")
+        raise DepthShapeError(f"height {height.shape} and garment_mask {garment_mask.shape} differ in shape")
     on_cloth = np.flatnonzero(garment_mask.ravel())
     cloth = height.ravel()[on_cloth[:: max(on_cloth.size // 20000, 1)]]
     cloth = cloth[np.isfinite(cloth)]

@@ -8,11 +8,12 @@ from sklearn.calibration import CalibratedClassifierCV
 from sklearn.preprocessing import StandardScaler
 from sklearn.svm import SVC
 
-from foldsense import ModelError
+from foldsense import DepthShapeError, ModelError
 from foldsense.axis import (
     AXIS_FEATURE_NAMES,
     CORNER_TYPES,
     AxisModel,
+    _double_layer_ratio,
     axis_candidates,
     extend_along_outline,
     extend_over_outline_edges,
@@ -108,14 +109,16 @@ def test_h_b_reads_the_double_layer_beside_a_fold_and_skips_a_hem():
     height[94:100, 20:180] = 0.009
     cand = axis_candidates(edges, _junctions(RECT_CORNERS), _beliefs([]), height=height, garment_mask=mask)
     h_b = dict(zip(cand.edges, cand.features[:, AXIS_FEATURE_NAMES.index("H_b")], strict=True))
-    np.testing.assert_allclose(h_b[(3,)], 2.0, rtol=1e-6)  # the fold: twice the median (3 mm)
+    np.testing.assert_allclose(h_b[(3,)], 1.6, rtol=1e-6)  # the fold: twice the median (3 mm), at the cap
+    uncapped = _double_layer_ratio(height, mask, cand.segment[[cand.edges.index((3,))]], cap=4.0)
+    np.testing.assert_allclose(uncapped, 2.0, rtol=1e-6)
     np.testing.assert_allclose(h_b[(1,)], 1.0, rtol=1e-6)  # the hemmed side: one layer 10–25 px in
-    assert 1.0 <= h_b[(0,)] <= 2.0  # a side crossing the flap's edge
+    assert 1.0 <= h_b[(0,)] <= 1.6  # a side crossing the flap's edge
     # without a height map the feature reads one layer
     bare = axis_candidates(edges, _junctions(RECT_CORNERS), _beliefs([]))
     np.testing.assert_array_equal(bare.features[:, AXIS_FEATURE_NAMES.index("H_b")], 1.0)
     np.testing.assert_array_equal(bare.features[:, :-1], cand.features[:, :-1])
-    with pytest.raises(ValueError, match="differ in shape"):
+    with pytest.raises(DepthShapeError, match="differ in shape"):
         axis_candidates(edges, _junctions(RECT_CORNERS), _beliefs([]), height=height, garment_mask=mask[:-1])
 
 
