@@ -487,8 +487,8 @@ def segment_hausdorff(a: np.ndarray, b: np.ndarray) -> float:
 
 # --- the SVM, as plain arrays ----------------------------------------------------------------------
 
-AXIS_MODEL_VERSION = 1
-_SVM_ARRAYS = ("mean", "scale", "support_vectors", "dual_coef")
+AXIS_MODEL_VERSION = 2
+_SVM_ARRAYS = ("mean", "scale", "support_vectors", "dual_coef", "feature_low", "feature_high")
 _SVM_SCALARS = ("intercept", "gamma", "coef0", "degree", "prob_a", "prob_b")
 
 
@@ -496,9 +496,13 @@ _SVM_SCALARS = ("intercept", "gamma", "coef0", "degree", "prob_a", "prob_b")
 class AxisModel:
     """The axis SVM (polynomial kernel, Platt probabilities) as plain arrays: safe to store.
 
-    ``P(axis | x) = 1 / (1 + exp(prob_a · f(z) + prob_b))`` with ``z = (x - mean) / scale`` and
+    ``P(axis | x) = 1 / (1 + exp(prob_a · f(z) + prob_b))`` with ``z = (clip(x) - mean) / scale`` and
     ``f(z) = Σ_i dual_coef_i (gamma ⟨sv_i, z⟩ + coef0)^degree + intercept``, the decision value of
-    scikit-learn's ``SVC`` for the "axis" class.
+    scikit-learn's ``SVC`` for the "axis" class. ``clip`` holds each feature within
+    [``feature_low``, ``feature_high``], the range the SVM was trained on (0.5–99.5 % of the
+    training candidates): a degree-5 polynomial extrapolates wildly past its data (``H_b`` above
+    its training axes' values sent a perfect candidate to P ≈ 0), and another scene or sensor can
+    push any feature there.
     """
 
     mean: np.ndarray
@@ -511,12 +515,24 @@ class AxisModel:
     degree: int
     prob_a: float
     prob_b: float
+    feature_low: np.ndarray | None = None
+    feature_high: np.ndarray | None = None
     metadata: dict = field(default_factory=dict)
 
+    def __post_init__(self) -> None:
+        n = len(self.mean)
+        low = np.full(n, -np.inf) if self.feature_low is None else np.asarray(self.feature_low, float)
+        high = np.full(n, np.inf) if self.feature_high is None else np.asarray(self.feature_high, float)
+        if low.shape != (n,) or high.shape != (n,) or (low > high).any():
+            raise ModelError("the axis SVM's feature range must be one low <= high pair per feature")
+        object.__setattr__(self, "feature_low", low)
+        object.__setattr__(self, "feature_high", high)
+
     @classmethod
-    def from_sklearn(cls, scaler, calibrated, metadata: dict | None = None) -> "AxisModel":
+    def from_sklearn(cls, scaler, calibrated, metadata: dict | None = None, feature_low=None, feature_high=None) -> "AxisModel":
         """Pack a fitted ``StandardScaler`` and ``CalibratedClassifierCV(SVC(kernel="poly"),
-        method="sigmoid", ensemble=False)`` over the classes 0 (edge) and 1 (axis)."""
+        method="sigmoid", ensemble=False)`` over the classes 0 (edge) and 1 (axis), with the feature
+        range its inputs are clipped to (default: none)."""
         inner = calibrated.calibrated_classifiers_
         if len(inner) != 1 or list(calibrated.classes_) != [0, 1]:
             raise ModelError("the axis SVM must be one sigmoid-calibrated SVC over the classes 0 (edge) and 1 (axis)")
@@ -527,12 +543,14 @@ class AxisModel:
             mean=np.asarray(scaler.mean_, float), scale=np.asarray(scaler.scale_, float),
             support_vectors=np.asarray(svc.support_vectors_, float), dual_coef=np.asarray(svc.dual_coef_[0], float),
             intercept=float(svc.intercept_[0]), gamma=float(svc._gamma), coef0=float(svc.coef0), degree=int(svc.degree),
-            prob_a=float(platt.a_), prob_b=float(platt.b_), metadata=dict(metadata or {}),
+            prob_a=float(platt.a_), prob_b=float(platt.b_), feature_low=feature_low, feature_high=feature_high,
+            metadata=dict(metadata or {}),
         )
 
     def decision(self, x: np.ndarray) -> np.ndarray:
         """SVM decision values (> 0: axis) of feature rows ``x`` (n, len(AXIS_FEATURE_NAMES))."""
-        z = (np.asarray(x, float).reshape(-1, len(self.mean)) - self.mean) / self.scale
+        x = np.clip(np.asarray(x, float).reshape(-1, len(self.mean)), self.feature_low, self.feature_high)
+        z = (x - self.mean) / self.scale
         base = self.gamma * z @ self.support_vectors.T + self.coef0
         kernel = base
         for _ in range(self.degree - 1):  # repeated products: several times faster than ** on floats

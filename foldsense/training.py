@@ -281,13 +281,16 @@ def train_axis_model(
                                    match_frac=config.match_frac, progress=progress, dictionary=dictionary)
     if len(np.unique(samples.y)) < 2:
         raise ValueError("the training scenes gave no axis candidates of both kinds")
+    # the SVM sees each feature within its central 99 % (so does every later input, AxisModel.decision)
+    low, high = np.percentile(samples.x, [0.5, 99.5], axis=0)
+    x = np.clip(samples.x, low, high)
     # Platt probabilities by a sigmoid fitted on held-out folds (what SVC(probability=True) did)
     svm = CalibratedClassifierCV(SVC(kernel="poly", degree=config.degree, coef0=config.coef0, class_weight="balanced"),
                                  method="sigmoid", ensemble=False, cv=5)
     pipe = make_pipeline(StandardScaler(), svm)
     search = GridSearchCV(pipe, {"calibratedclassifiercv__estimator__C": list(config.c_grid)}, scoring="f1",
                           cv=GroupKFold(n_splits=5), n_jobs=1)
-    search.fit(samples.x, samples.y, groups=samples.seed)
+    search.fit(x, samples.y, groups=samples.seed)
     steps = search.best_estimator_.named_steps
     scaler, calibrated = steps["standardscaler"], steps["calibratedclassifiercv"]
     metadata = {
@@ -299,9 +302,9 @@ def train_axis_model(
         "foldsense": __version__,
         "scikit_learn": sklearn.__version__,
     }
-    model = AxisModel.from_sklearn(scaler, calibrated, metadata)
+    model = AxisModel.from_sklearn(scaler, calibrated, metadata, feature_low=low, feature_high=high)
     # the packed model must agree with scikit-learn on the training rows
-    expected = search.best_estimator_.predict_proba(samples.x)[:, 1]
+    expected = search.best_estimator_.predict_proba(x)[:, 1]
     if not np.allclose(model.probability(samples.x), expected, atol=1e-6):
         raise ModelError("the packed axis SVM disagrees with scikit-learn")
     if out_dir is not None:

@@ -174,6 +174,19 @@ def test_packed_svm_gives_scikit_learns_probabilities(packed):
     np.testing.assert_allclose(model.probability(x), svm.predict_proba(scaler.transform(x))[:, 1], atol=1e-8)
 
 
+def test_svm_inputs_are_clipped_to_its_training_range(packed, tmp_path):
+    model, scaler, svm, x = packed
+    low, high = np.percentile(x, [5, 95], axis=0)
+    bounded = AxisModel.from_sklearn(scaler, svm, {}, feature_low=low, feature_high=high)
+    far = x[:5] * 10.0  # far outside what the SVM saw
+    np.testing.assert_allclose(bounded.probability(far), svm.predict_proba(scaler.transform(np.clip(far, low, high)))[:, 1],
+                               atol=1e-8)
+    back = AxisModel.load(bounded.save(tmp_path / "bounded.npz"))
+    np.testing.assert_array_equal(back.probability(far), bounded.probability(far))
+    with pytest.raises(ModelError, match="feature range"):
+        AxisModel.from_sklearn(scaler, svm, {}, feature_low=high, feature_high=low)
+
+
 def test_shipped_svm_is_the_training_configs():
     from foldsense.training import AxisTrainingConfig
 
@@ -182,6 +195,7 @@ def test_shipped_svm_is_the_training_configs():
     assert model.degree == config.degree == 5 and model.coef0 == config.coef0 == 1.0
     assert model.metadata["training_config"]["coef0"] == config.coef0
     assert model.metadata["best_C"] in config.c_grid
+    assert np.isfinite(model.feature_low).all() and (model.feature_low <= model.feature_high).all()
 
 
 def test_svm_file_round_trip_and_tamper(packed, tmp_path):
