@@ -36,7 +36,7 @@ from .edges import Edges
 from .errors import DepthShapeError, ModelError
 from .junctions import Junctions
 from .modelfile import array_digest, check_digest, read_model, shipped_model_path, write_model
-from .raster import pixel_index
+from .raster import column_nanmedian, pixel_index, thinned_at
 
 __all__ = [
     "CORNER_TYPES",
@@ -423,8 +423,7 @@ def _double_layer_ratio(height: np.ndarray | None, garment_mask: np.ndarray | No
         return out
     if height.shape != garment_mask.shape:
         raise DepthShapeError(f"height {height.shape} and garment_mask {garment_mask.shape} differ in shape")
-    on_cloth = np.flatnonzero(garment_mask.ravel())
-    cloth = height.ravel()[on_cloth[:: max(on_cloth.size // 20000, 1)]]
+    cloth = thinned_at(height, garment_mask)
     cloth = cloth[np.isfinite(cloth)]
     if cloth.size == 0:
         return out
@@ -440,13 +439,9 @@ def _double_layer_ratio(height: np.ndarray | None, garment_mask: np.ndarray | No
     rows, cols = pixel_index(along[:, :, None, :] + inward[:, None, :, :], garment_mask.shape)  # (A, T, S)
     flat = (rows * garment_mask.shape[1] + cols).reshape(len(segment), -1)
     values = np.where(garment_mask.ravel()[flat], height.ravel()[flat], np.nan)
-    # each row's median of its finite values by one sort (NaN sorts last): ~10× np.nanmedian's speed
-    values.sort(axis=1)
-    count = np.isfinite(values).sum(axis=1)
-    low = np.take_along_axis(values, np.maximum((count - 1) // 2, 0)[:, None], axis=1)[:, 0]
-    high = np.take_along_axis(values, (count // 2)[:, None], axis=1)[:, 0]
-    has = count > 0
-    out[has] = 0.5 * (low[has] + high[has]) / reference
+    median = column_nanmedian(values.T)
+    has = np.isfinite(values).any(axis=1)
+    out[has] = median[has] / reference
     return np.minimum(np.maximum(out, 0.0), cap)
 
 

@@ -39,7 +39,7 @@ from .errors import (
     NoGarmentError,
     NoValidDepthError,
 )
-from .raster import fill_holes, grown_box
+from .raster import column_nanmedian, fill_holes, grown_box, thinned, thinned_at
 from .types import KINECT, DepthFrame, Intrinsics, TablePlane, readonly
 
 __all__ = [
@@ -204,7 +204,7 @@ def _metres_and_median(depth: np.ndarray, depth_scale: float) -> tuple[np.ndarra
     n_valid = int(valid.sum())
     if n_valid == 0:
         raise NoValidDepthError("depth image has no valid reading (all 0, NaN or inf)")
-    median = float(np.median(_thinned_at(metres, valid)))  # a plausibility check: a sample will do
+    median = float(np.median(thinned_at(metres, valid)))  # a plausibility check: a sample will do
     if median > _MAX_PLAUSIBLE_DEPTH_M:
         hint = " (float input is read as metres: pass uint16 millimetres or divide by 1000)" if arr.dtype.kind == "f" else ""
         raise DepthValueError(f"median depth {median:.1f} m is implausible for a table-top scene{hint}")
@@ -344,20 +344,8 @@ def _smooth(values: np.ndarray, sigma_px: float) -> np.ndarray:
     return out
 
 
-def _thinned(values: np.ndarray, at_most: int = 20000) -> np.ndarray:
-    """Every k-th value, so that at most about ``at_most`` remain: a median needs no more."""
-    step = max(values.size // at_most, 1)
-    return values[::step]
-
-
-def _thinned_at(image: np.ndarray, selection: np.ndarray) -> np.ndarray:
-    """``_thinned(image[selection])``, gathering only the values kept (a boolean gather of a
-    whole float image costs several times the index it needs)."""
-    return np.take(image, _thinned(np.flatnonzero(selection)))
-
-
 def _robust_sigma(values: np.ndarray) -> float:
-    return _mad_sigma(_thinned_at(values, np.isfinite(values)))
+    return _mad_sigma(thinned_at(values, np.isfinite(values)))
 
 
 def _mad_sigma(values: np.ndarray) -> float:
@@ -365,19 +353,6 @@ def _mad_sigma(values: np.ndarray) -> float:
     if values.size == 0:
         return 0.0
     return 1.4826 * float(np.median(np.abs(values - np.median(values))))
-
-
-def _column_nanmedian(values: np.ndarray) -> np.ndarray:
-    """``np.nanmedian(values, axis=0)`` for columns holding at least one finite value, by one sort.
-
-    NaN sorts last, so each column's median sits at the middle of its finite count; ~15× faster
-    than ``np.nanmedian`` on the band strips.
-    """
-    ordered = np.sort(values.T, axis=1)
-    count = np.isfinite(values).sum(axis=0)
-    low = np.take_along_axis(ordered, np.maximum((count - 1) // 2, 0)[:, None], axis=1)[:, 0]
-    high = np.take_along_axis(ordered, (count // 2)[:, None], axis=1)[:, 0]
-    return 0.5 * (low + high)
 
 
 def _band_profile(height: np.ndarray, valid: np.ndarray, axis: int, jump_m: float, gap: int = 4) -> np.ndarray:
@@ -405,7 +380,7 @@ def _band_profile(height: np.ndarray, valid: np.ndarray, axis: int, jump_m: floa
         part = diff[rows]
         ok = np.isfinite(part).sum(axis=0) >= 10
         med = np.zeros(part.shape[1])
-        med[ok] = _column_nanmedian(part[:, ok])
+        med[ok] = column_nanmedian(part[:, ok])
         medians.append(med)
     medians = np.array(medians)
     level = np.median(medians, axis=0)
@@ -475,7 +450,7 @@ def _quadratic_surface(height: np.ndarray, table: np.ndarray, stride: int = 8) -
 def _flattened_sigma(height: np.ndarray, table: np.ndarray) -> float:
     """``_robust_sigma((height - _quadratic_surface(height, table))[table])``, evaluating the
     surface only at the (thinned) table pixels the sigma reads."""
-    idx = _thinned(np.flatnonzero(table & np.isfinite(height)))
+    idx = thinned(np.flatnonzero(table & np.isfinite(height)))
     rows, cols = np.divmod(idx, height.shape[1])
     return _mad_sigma(np.take(height, idx) - _surface(_quadratic_coefficients(height, table), height.shape, rows, cols))
 
@@ -486,7 +461,7 @@ def _lower_sigma(values: np.ndarray, valid: np.ndarray) -> float:
     The table's noise is symmetric and the garment lies only above it, so the lower half of the
     residual distribution measures the noise without being biased by the garment.
     """
-    below = _thinned_at(values, valid & (values < 0))
+    below = thinned_at(values, valid & (values < 0))
     return 1.4826 * float(np.median(-below)) if below.size > 10 else 0.0
 
 
@@ -567,13 +542,13 @@ def _table_tails(smooth: np.ndarray, valid: np.ndarray, mask: np.ndarray, params
     standing ``params.min_high_m`` above it. 0 where too few pixels are left.
     """
     finite = np.isfinite(smooth)
-    values = _thinned_at(smooth, valid & ~mask & finite)
+    values = thinned_at(smooth, valid & ~mask & finite)
     median = float(np.percentile(values, 50.0)) if values.size >= 100 else 0.0
     for q in qs:
         yield float(2.0 * median - np.percentile(values, q)) if values.size >= 100 else 0.0
     clear = np.nan_to_num(smooth) > params.min_high_m
     table = valid & finite & ~cv2.dilate(clear.astype(np.uint8), np.ones((31, 31), np.uint8)).astype(bool)
-    values = _thinned_at(smooth, table)
+    values = thinned_at(smooth, table)
     for q in qs:
         yield float(np.percentile(values, 100.0 - q)) if values.size >= 100 else 0.0
 
@@ -602,7 +577,7 @@ def _segment_off_the_border(height: np.ndarray, valid: np.ndarray, mask: np.ndar
 def _table_noise(height: np.ndarray, valid: np.ndarray, mask: np.ndarray) -> float:
     """Robust sigma of the height (metres) on the table more than 3 px from the garment."""
     grown = cv2.dilate(mask.astype(np.uint8), np.ones((7, 7), np.uint8)).astype(bool)
-    return _mad_sigma(_thinned_at(height, valid & ~grown & np.isfinite(height)))
+    return _mad_sigma(thinned_at(height, valid & ~grown & np.isfinite(height)))
 
 
 def _largest_seeded(region: np.ndarray, seeds: np.ndarray) -> np.ndarray | None:

@@ -306,10 +306,10 @@ def test_border_contact_counts_outline_pixels_beside_the_border_and_dead_bands()
 
 
 def test_thinned_at_takes_the_same_values_as_a_boolean_gather():
-    from foldsense.depth import _thinned, _thinned_at
+    from foldsense.raster import thinned, thinned_at
 
     rng = np.random.default_rng(0)
     image = rng.normal(size=(300, 400))
     for share in (0.01, 0.5, 1.0):
         selection = rng.random(image.shape) < share
-        np.testing.assert_array_equal(_thinned_at(image, selection), _thinned(image[selection]))
+        np.testing.assert_array_equal(thinned_at(image, selection), thinned(image[selection]))
