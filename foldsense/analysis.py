@@ -20,7 +20,8 @@ from .edges import EdgeParams, Edges, detect_edges
 from .errors import MethodError
 from .graph import GraphResult, infer_labels
 from .junctions import JunctionParams, Junctions, find_junctions
-from .layers import chain_flap, double_layer_flap, edge_labels, edges_along, lower_layer, mask_polygon, snap_to_steps
+from .layers import (chain_flap, double_layer_flap, edge_labels, edges_along, lower_layer, mask_polygon, reconcile_flap,
+                     snap_to_steps)
 from .search import SearchParams, layer_affinity, search_upper_layer
 from .types import KINECT, DepthFrame, Intrinsics, Label, readonly
 
@@ -57,7 +58,8 @@ class Analysis:
         their posterior; for "dfs", the upper mask as 0/1.
     polygons : list of (V, 2) float
         Each flap's polygon (pixels): the axis and its chain of edges, or the outline of the
-        height map's flap; empty where there is none.
+        flap's mask where the height map shaped it ("height" and "+height" in ``flap_sources``);
+        empty where there is none.
     edges : (N, 2, 2) float
         The oriented edge segments (higher side on the left of p → q).
     labels : tuple of str
@@ -84,7 +86,8 @@ class Analysis:
         (its likely upper edges), "dfs" (the depth-first search), "height" (no chain of edges
         closed it: the double layer attached to the axis in the height map,
         :func:`foldsense.layers.double_layer_flap`; for "dfs" the edges along its rim are then
-        labelled upper), or "none".
+        labelled upper), or "none"; "+height" after a chain's source where the chain's flap
+        disagreed with that double layer and was cut to it (:func:`foldsense.layers.reconcile_flap`).
     """
 
     axes: list
@@ -241,21 +244,18 @@ def analyze(
     # the chosen axes, lengthened along the outline where the fold runs on past their corners
     axis_segments = [_lengthened(frame, edges, s) for s in axes.segments]
     polygons, layers = [], []
+    doubles: dict = {}
     for k, c in enumerate(chains):
-        if c.found:
-            polygon, layer = chain_flap(axis_segments[k], c.chain, edges.segments, frame.height, frame.garment_mask)
-        else:
-            # no chain of edges closes the flap: the double layer attached to the axis
-            layer = snap_to_steps(double_layer_flap(frame.height, frame.garment_mask, axis_segments[k]),
-                                  frame.height, frame.garment_mask)
-            polygon = mask_polygon(layer)
-            if layer.any():
-                flap_sources[k] = "height"
-                if method == "dfs":  # the graph's labels stay its MAP
-                    axis_now = set(c.axis_edges) | set(np.flatnonzero(labels == int(Label.AXIS)).tolist())
-                    along = sorted(set(edges_along(layer, edges.segments)) - axis_now)
-                    labels[along] = int(Label.UPPER)
-                    marginals[along] = np.eye(len(LABEL_NAMES))[int(Label.UPPER)]
+        polygon, layer, checked = _flap(frame, edges, axis_segments[k], c.chain, doubles)
+        if checked:
+            flap_sources[k] += "+height"
+        elif not c.found and layer.any():
+            flap_sources[k] = "height"
+            if method == "dfs":  # the graph's labels stay its MAP
+                axis_now = set(c.axis_edges) | set(np.flatnonzero(labels == int(Label.AXIS)).tolist())
+                along = sorted(set(edges_along(layer, edges.segments)) - axis_now)
+                labels[along] = int(Label.UPPER)
+                marginals[along] = np.eye(len(LABEL_NAMES))[int(Label.UPPER)]
         polygons.append(polygon)
         layers.append(readonly(layer))
     upper_mask = np.zeros(frame.shape, bool)
@@ -265,7 +265,7 @@ def analyze(
     upper_prob = upper_mask.astype(np.float32)
     if graph_result is not None and len(graph_result.hypotheses):
         upper_prob = _upper_probability(frame, edges, junctions, beliefs, candidates, graph_result, search_params, affinity,
-                                        area, upper_mask)
+                                        area, upper_mask, doubles)
     tick("layers")
     times["total"] = 1e3 * (last - t0)
     return Analysis(
@@ -300,13 +300,35 @@ def _lengthened(frame, edges, segment: np.ndarray) -> np.ndarray:
     return extend_over_outline_edges(edges, along)
 
 
+def _flap(frame, edges, axis_segment: np.ndarray, chain: tuple, doubles: dict) -> tuple:
+    """One flap: (polygon, mask, whether the double layer cut the chain's flap).
+
+    The double layer attached to the axis (:func:`double_layer_flap`, snapped to its steps) is
+    the flap where no chain of edges closes one and the check of the chain's flap where one
+    does (:func:`reconcile_flap`). ``doubles`` caches it per axis for the frame.
+    """
+    key = tuple(np.round(np.asarray(axis_segment, float), 3).ravel())
+    if key not in doubles:
+        doubles[key] = snap_to_steps(double_layer_flap(frame.height, frame.garment_mask, axis_segment), frame.height,
+                                     frame.garment_mask)
+    double = doubles[key]
+    if not chain:
+        return mask_polygon(double), double, False
+    polygon, layer = chain_flap(axis_segment, chain, edges.segments, frame.height, frame.garment_mask)
+    checked = reconcile_flap(layer, double)
+    if np.array_equal(checked, layer):
+        return polygon, layer, False
+    return mask_polygon(checked), checked, True
+
+
 def _upper_probability(frame, edges, junctions, beliefs, candidates, graph_result, search_params, affinity, area,
-                       map_flaps) -> np.ndarray:
+                       map_flaps, doubles: dict) -> np.ndarray:
     """P(pixel is on a flap): each hypothesis's flaps weighted by its posterior.
 
     The MAP hypothesis's flaps are the result's own (``map_flaps``, the union of its layers); every
     other hypothesis's are closed by its MAP upper edges, on its lengthened axes, and snapped to
-    their height steps the same way.
+    their height steps and checked against the double layer the same way (:func:`_flap`; ``doubles``
+    caches the double layers per axis).
     """
     prob = np.zeros(frame.shape, np.float32)
     best = tuple(graph_result.chosen)
@@ -323,6 +345,6 @@ def _upper_probability(frame, edges, junctions, beliefs, candidates, graph_resul
         for k in range(len(combo)):
             chain = search_upper_layer(edges, junctions, beliefs, axes, k, search_params, affinity, area, allowed=upper)
             axis = _lengthened(frame, edges, chain.axis_segment)
-            covered |= chain_flap(axis, chain.chain, edges.segments, frame.height, frame.garment_mask)[1]
+            covered |= _flap(frame, edges, axis, chain.chain, doubles)[1]
         prob += np.float32(w) * covered
     return np.clip(prob, 0.0, 1.0)

@@ -11,14 +11,14 @@ from __future__ import annotations
 
 import cv2
 import numpy as np
-from scipy import ndimage
 
-from .raster import fill_holes, grown_box, pixel_index
+from .errors import DepthShapeError
+from .raster import fill_holes, grown_box, pixel_index, thinned_at
 from .types import Label
 
 __all__ = [
     "chain_flap", "double_layer_flap", "edges_along", "flap_polygon", "mask_polygon", "polygon_mask", "edge_labels",
-    "lower_layer", "snap_to_steps",
+    "lower_layer", "reconcile_flap", "snap_to_steps",
 ]
 
 
@@ -100,6 +100,8 @@ def double_layer_flap(
     smoothing_px: float = 5.0,
     band_px: tuple[float, float] = (4.0, 10.0),
     min_band_share: float = 0.2,
+    level_passes: int = 3,
+    level_split: float = 0.4,
 ) -> np.ndarray:
     """The flap of one axis read from the height map: the double layer attached to the axis.
 
@@ -107,9 +109,14 @@ def double_layer_flap(
     two layers high (height h₂); wherever the flap covers the lower layer the height stays
     near h₂, where the lower layer lies bare it is about h₂ / 2. The flap is taken as the
     region of the (lightly smoothed) height above ¾ h₂ that is connected to the axis, on the
-    axis's inner side of its line (a flap is a reflection across that line), holes filled. It
-    misses the parts of a flap that reach past the lower layer onto the table (one layer high
-    there): this is the fallback where the edges close no flap, not a replacement for them.
+    axis's inner side of its line (a flap is a reflection across that line), holes filled. The
+    threshold is then re-set from the two levels found, ``level_split`` of the way from the rest
+    of the inner side's median height to the flap's, and the region found again, ``level_passes``
+    times: the band's h₂ is off where the fold rounds or bulges, and the single layer is not
+    always h₂ / 2 (trims, pockets, wrinkles). It misses the parts of a flap that reach past the
+    lower layer onto the table (one layer high there); on these scenes a flap is mostly double
+    (four in five of the one-fold training flaps have less than a fifth of their area on the
+    table), so this reading doubles as the smaller of the flap's two height-identical readings.
 
     Parameters
     ----------
@@ -127,6 +134,13 @@ def double_layer_flap(
         The band inside the axis where h₂ is measured: from, to (pixels from the axis line).
     min_band_share : float
         A region counts as attached when it holds at least this share of the band's pixels.
+    level_passes, level_split : int, float
+        Passes re-setting the threshold between the two levels, and where between them. On the
+        266 one-fold training scenes of seeds 400,000–400,149 and 440,000–440,149 with a right
+        axis, this reading alone matched 146 flaps with no re-set (¾ h₂ throughout), 153 with
+        three passes at 0.5, 156 at 0.4, 144 at 0.6. The rest's level includes the rim the
+        smoothing pulls toward the table: read only 5 px or more inside the outline, 153 at 0.35
+        and 151 at 0.4 (and 154 against 156 on two more training sets).
 
     Returns
     -------
@@ -144,10 +158,10 @@ def double_layer_flap(
     box = grown_box(full, int(np.ceil(3 * smoothing_px)) + 1)
     garment = full[box]
     h = cv2.GaussianBlur(np.nan_to_num(np.asarray(height, np.float32)[box]), (0, 0), smoothing_px)
-    yy, xx = np.mgrid[box]
-    rel_x, rel_y = xx - p[0], yy - p[1]
-    along = (rel_x * d[0] + rel_y * d[1]) / length**2
-    across = (rel_y * d[0] - rel_x * d[1]) / length  # signed distance from the axis line (pixels)
+    rel_y = np.arange(box[0].start, box[0].stop, dtype=np.float32)[:, None] - np.float32(p[1])
+    rel_x = np.arange(box[1].start, box[1].stop, dtype=np.float32)[None, :] - np.float32(p[0])
+    along = rel_x * np.float32(d[0] / length**2) + rel_y * np.float32(d[1] / length**2)
+    across = rel_y * np.float32(d[0] / length) - rel_x * np.float32(d[1] / length)  # signed distance from the axis line (pixels)
     middle = (along > 0.15) & (along < 0.85)
     near = middle & (np.abs(across) < band_px[1])
     # the garment's side of the axis (the axis lies on the outline, so one side is table)
@@ -159,15 +173,68 @@ def double_layer_flap(
     h2 = float(np.median(h[band]))
     if h2 <= 0:
         return empty
-    double = garment & (inner > 0) & (h > 0.75 * h2)
-    regions, _ = ndimage.label(double)
-    counts = np.bincount(regions[band & double], minlength=regions.max() + 1)
-    counts[0] = 0
-    attached = np.flatnonzero(counts >= min_band_share * band.sum())
-    if attached.size == 0:
+    inside = garment & (inner > 0)
+    threshold = 0.75 * h2
+    flap = None
+    for done in range(level_passes + 1):
+        double = (inside & (h > threshold)).astype(np.uint8)
+        n_regions, regions = cv2.connectedComponents(double, connectivity=4)
+        counts = np.bincount(regions[band & (double > 0)], minlength=n_regions)
+        counts[0] = 0
+        attached = counts >= min_band_share * band.sum()
+        if not attached.any():
+            break
+        flap = fill_holes(attached[regions]) & garment
+        rest = inside & ~flap
+        if done == level_passes or rest.sum() < 50:
+            break
+        high, low = float(np.median(thinned_at(h, flap))), float(np.median(thinned_at(h, rest)))
+        if high <= low:
+            break
+        threshold = low + level_split * (high - low)
+    if flap is None:
         return empty
-    empty[box] = fill_holes(np.isin(regions, attached)) & garment
+    empty[box] = flap
     return empty
+
+
+def reconcile_flap(chain_layer: np.ndarray, double_layer: np.ndarray, *, min_iou: float = 0.7) -> np.ndarray:
+    """A flap closed by edges, checked against the double layer the heights show by its axis.
+
+    Where the two agree (IoU at least ``min_iou``) or the heights show none, the chain's flap
+    stands; where they disagree, the flap is what both hold. The chain's usual errors are walks
+    around a stretch of the lower layer's single-layer cloth (a flap on these scenes is mostly
+    double, :func:`double_layer_flap`), the height reading's are leaks through wrinkles and
+    ragged rims on thin cloth; what both hold drops either. Chosen offline on the one-fold
+    training scenes with a right axis (the graph's flaps, seeds 400,000–400,149 and
+    440,000–440,149: 155 → 166 of 266 right; taking the height reading where the two disagree gave
+    163, the smaller of the two 164; ``min_iou`` 0.5 / 0.6 / 0.8 gave 162 / 162 / 165). Through
+    :func:`foldsense.analyze` (with the re-set levels of :func:`double_layer_flap`), flaps right of
+    all scenes: one fold, seeds 400,000–400,149, DFS 48.0 → 53.3 %, graph 48.7 → 53.3 %; seeds
+    450,000–450,149, 48.0 → 56.0 % and 50.0 → 54.0 %; two folds, seeds 410,000–410,099, at least
+    one right 49 → 58 % and 59 → 62 %, both right 17 → 23 % and 28 → 30 %.
+
+    Parameters
+    ----------
+    chain_layer, double_layer : (H, W) bool
+        The flap the edges close (:func:`chain_flap`) and the height reading's
+        (:func:`double_layer_flap`, snapped to its steps).
+    min_iou : float
+
+    Returns
+    -------
+    (H, W) bool
+    """
+    chain_layer = np.asarray(chain_layer, bool)
+    double_layer = np.asarray(double_layer, bool)
+    if chain_layer.shape != double_layer.shape:
+        raise DepthShapeError(f"the chain's flap has shape {chain_layer.shape}, the double layer {double_layer.shape}")
+    if not double_layer.any():
+        return chain_layer.copy()
+    union = (chain_layer | double_layer).sum()
+    if (chain_layer & double_layer).sum() >= min_iou * union:
+        return chain_layer.copy()
+    return chain_layer & double_layer
 
 
 def mask_polygon(mask: np.ndarray, tolerance_px: float = 1.5) -> np.ndarray:

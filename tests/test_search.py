@@ -19,6 +19,7 @@ from foldsense.layers import (
     lower_layer,
     mask_polygon,
     polygon_mask,
+    reconcile_flap,
     snap_to_steps,
 )
 from foldsense.search import SearchParams, chain_score, layer_affinity, search_upper_layer
@@ -186,11 +187,33 @@ def test_no_double_layer_gives_an_empty_flap():
     garment[20:121, 20:181] = True
     height[garment] += 0.004  # one layer everywhere: the band inside the axis is the garment itself
     found = double_layer_flap(height, garment, np.array([[20.0, 120.0], [100.0, 120.0]]))
-    # the band is one layer high, so the whole (one-layer) garment on the axis's side is "double":
-    # the height alone cannot tell; the pipeline only asks it where the edges closed no flap
-    assert found.sum() >= 0.9 * garment.sum()
+    # the band is one layer high, so the whole (one-layer) garment on the axis's side is "double"
+    # but its rim, which the smoothing pulls toward the table: the height alone cannot tell
+    assert found.sum() >= 0.85 * garment.sum()
+    assert found[40:101, 40:161].all()
     away = double_layer_flap(height, garment, np.array([[20.0, 150.0], [100.0, 150.0]]))  # no garment by the axis
     assert not away.any() and mask_polygon(away).shape == (0, 2)
+
+
+def test_a_chain_flap_that_disagrees_with_the_double_layer_is_cut_to_it():
+    height, garment, flap = _folded_rectangle(np.random.default_rng(5))
+    double = snap_to_steps(double_layer_flap(height, garment, np.array([[20.0, 120.0], [100.0, 120.0]])), height, garment)
+    # a chain that closed the flap right stands as it is, pixel for pixel
+    right = flap.copy()
+    right[60:63, 20:101] = False  # a polygon a few pixels short of the step
+    assert np.array_equal(reconcile_flap(right, double), right)
+    # a chain that walked on around the single-layer cloth to the right: cut back to the flap
+    walked = np.zeros_like(garment)
+    walked[60:121, 20:141] = True
+    assert (walked & flap).sum() / (walked | flap).sum() < 0.7
+    cut = reconcile_flap(walked, double)
+    assert (cut & flap).sum() / (cut | flap).sum() > 0.95
+    assert not (cut & ~walked).any()  # only ever what the chain's flap holds
+    # no double layer by the axis: nothing to check against
+    none = np.zeros_like(garment)
+    assert np.array_equal(reconcile_flap(walked, none), walked)
+    with pytest.raises(ValueError, match="shape"):
+        reconcile_flap(walked, none[:-1])
 
 
 def test_edges_along_a_mask_rim():
