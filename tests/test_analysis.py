@@ -49,7 +49,7 @@ def test_result_contract(result, scene_one_fold):
     json.dumps(result.to_dict())  # JSON-ready
 
 
-@pytest.mark.parametrize(("method", "min_axes", "min_flaps"), [("dfs", 10, 9), ("graph", 10, 7)])
+@pytest.mark.parametrize(("method", "min_axes", "min_flaps"), [("dfs", 12, 10), ("graph", 12, 8)])
 def test_clean_scenes_end_to_end(clean_scenes, method, min_axes, min_flaps):
     outcomes = []
     for scene in clean_scenes:
@@ -59,11 +59,24 @@ def test_clean_scenes_end_to_end(clean_scenes, method, min_axes, min_flaps):
             continue
     axes = sum(o.axes_matched for o in outcomes)
     flaps = sum(o.flaps_correct for o in outcomes)
-    # the floors are the last measurement: 11 analysed; dfs 10 axes right and 9 flaps with
-    # IoU ≥ 0.8, graph 10 and 7
-    assert len(outcomes) >= 10
+    # the floors are the last measurement: 12 analysed; dfs 12 axes right and 10 flaps with
+    # IoU ≥ 0.8, graph 12 and 8
+    assert len(outcomes) >= 12
     assert axes >= min_axes
     assert flaps >= min_flaps
+
+
+@pytest.mark.parametrize("method", ["dfs", "graph"])
+def test_a_chain_flap_off_the_double_layer_is_cut_back_to_it(method):
+    # a training scene whose chain walks on around the lower layer's single cloth beside the flap
+    # (its flap alone: IoU 0.62 with the true one); the double layer cuts it back
+    scene = make_scene(400_021, n_folds=1)
+    res = fs.analyze(scene.depth, n_folds=1, method=method, intrinsics=scene.intrinsics)
+    assert res.flap_sources[0].endswith("+height")
+    flap, true = res.layers[0], scene.layers[0]
+    assert (flap & true).sum() / (flap | true).sum() > 0.9
+    assert not (flap & ~res.garment_mask).any()
+    assert res.polygons[0].shape[1] == 2 and len(res.polygons[0]) >= 4
 
 
 def test_uint16_millimetres_give_the_same_axes(scene_one_fold, result):
