@@ -20,8 +20,8 @@ from .edges import EdgeParams, Edges, detect_edges
 from .errors import MethodError
 from .graph import GraphResult, infer_labels
 from .junctions import JunctionParams, Junctions, find_junctions
-from .layers import (chain_flap, double_layer_flap, edge_labels, edges_along, lower_layer, mask_polygon, reconcile_flap,
-                     snap_to_steps)
+from .layers import (chain_flap, double_layer_flap, edge_labels, edges_along, lower_layer, mask_polygon, nearer_to_axis,
+                     reconcile_flap, snap_to_steps)
 from .search import SearchParams, layer_affinity, search_upper_layer
 from .types import KINECT, DepthFrame, Intrinsics, Label, readonly
 
@@ -246,7 +246,7 @@ def analyze(
     polygons, layers = [], []
     doubles: dict = {}
     for k, c in enumerate(chains):
-        polygon, layer, checked = _flap(frame, edges, axis_segments[k], c.chain, doubles)
+        polygon, layer, checked = _flap(frame, edges, axis_segments, k, c.chain, doubles)
         if checked:
             flap_sources[k] += "+height"
         elif not c.found and layer.any():
@@ -300,18 +300,20 @@ def _lengthened(frame, edges, segment: np.ndarray) -> np.ndarray:
     return extend_over_outline_edges(edges, along)
 
 
-def _flap(frame, edges, axis_segment: np.ndarray, chain: tuple, doubles: dict) -> tuple:
-    """One flap: (polygon, mask, whether the double layer cut the chain's flap).
+def _flap(frame, edges, axis_segments: list, k: int, chain: tuple, doubles: dict) -> tuple:
+    """The flap of axis ``k`` of a set: (polygon, mask, whether the double layer cut the chain's flap).
 
-    The double layer attached to the axis (:func:`double_layer_flap`, snapped to its steps) is
-    the flap where no chain of edges closes one and the check of the chain's flap where one
-    does (:func:`reconcile_flap`). ``doubles`` caches it per axis for the frame.
+    The double layer attached to the axis (:func:`double_layer_flap`, snapped to its steps), the
+    part nearer to it than to the set's other axes (:func:`nearer_to_axis`), is the flap where
+    no chain of edges closes one and the check of the chain's flap where one does
+    (:func:`reconcile_flap`). ``doubles`` caches the double layers per axis for the frame.
     """
+    axis_segment = axis_segments[k]
     key = tuple(np.round(np.asarray(axis_segment, float), 3).ravel())
     if key not in doubles:
         doubles[key] = snap_to_steps(double_layer_flap(frame.height, frame.garment_mask, axis_segment), frame.height,
                                      frame.garment_mask)
-    double = doubles[key]
+    double = nearer_to_axis(doubles[key], axis_segments, k)
     if not chain:
         return mask_polygon(double), double, False
     polygon, layer = chain_flap(axis_segment, chain, edges.segments, frame.height, frame.garment_mask)
@@ -342,9 +344,10 @@ def _upper_probability(frame, edges, junctions, beliefs, candidates, graph_resul
         axes = Axes(np.asarray(combo, np.int64), np.zeros(len(candidates)), candidates)
         upper = {int(e) for e in np.flatnonzero(labels == int(Label.UPPER))}
         covered = np.zeros(frame.shape, bool)
-        for k in range(len(combo)):
-            chain = search_upper_layer(edges, junctions, beliefs, axes, k, search_params, affinity, area, allowed=upper)
-            axis = _lengthened(frame, edges, chain.axis_segment)
-            covered |= _flap(frame, edges, axis, chain.chain, doubles)[1]
+        chains = [search_upper_layer(edges, junctions, beliefs, axes, k, search_params, affinity, area, allowed=upper)
+                  for k in range(len(combo))]
+        segments = [_lengthened(frame, edges, chain.axis_segment) for chain in chains]
+        for k, chain in enumerate(chains):
+            covered |= _flap(frame, edges, segments, k, chain.chain, doubles)[1]
         prob += np.float32(w) * covered
     return np.clip(prob, 0.0, 1.0)

@@ -18,7 +18,7 @@ from .types import Label
 
 __all__ = [
     "chain_flap", "double_layer_flap", "edges_along", "flap_polygon", "mask_polygon", "polygon_mask", "edge_labels",
-    "lower_layer", "reconcile_flap", "snap_to_steps",
+    "lower_layer", "nearer_to_axis", "reconcile_flap", "snap_to_steps",
 ]
 
 
@@ -235,6 +235,37 @@ def reconcile_flap(chain_layer: np.ndarray, double_layer: np.ndarray, *, min_iou
     if (chain_layer & double_layer).sum() >= min_iou * union:
         return chain_layer.copy()
     return chain_layer & double_layer
+
+
+def nearer_to_axis(mask: np.ndarray, axis_segments: list, k: int) -> np.ndarray:
+    """The part of ``mask`` nearer to axis ``k`` than to every other axis (pixels; distance to
+    the segments).
+
+    With several folds, the double layer attached to one axis runs on into the next flap wherever
+    the two touch (both lie on the lower layer); each flap lies beside its own axis, so a pixel
+    goes to the nearest. One axis: ``mask`` itself.
+    """
+    mask = np.asarray(mask, bool)
+    if len(axis_segments) < 2 or not mask.any():
+        return mask
+    box = grown_box(mask, 0)
+    ys = np.arange(box[0].start, box[0].stop, dtype=np.float32)[:, None]
+    xs = np.arange(box[1].start, box[1].stop, dtype=np.float32)[None, :]
+
+    def distance(segment) -> np.ndarray:
+        p, q = np.asarray(segment, np.float32)
+        d = q - p
+        t = np.clip(((xs - p[0]) * d[0] + (ys - p[1]) * d[1]) / max(float(d @ d), 1e-6), 0.0, 1.0)
+        return np.hypot(xs - (p[0] + t * d[0]), ys - (p[1] + t * d[1]))
+
+    own = distance(axis_segments[k])
+    nearer = np.ones(own.shape, bool)
+    for j, segment in enumerate(axis_segments):
+        if j != k:
+            nearer &= own <= distance(segment)
+    out = np.zeros_like(mask)
+    out[box] = mask[box] & nearer
+    return out
 
 
 def mask_polygon(mask: np.ndarray, tolerance_px: float = 1.5) -> np.ndarray:

@@ -18,6 +18,7 @@ from foldsense.layers import (
     flap_polygon,
     lower_layer,
     mask_polygon,
+    nearer_to_axis,
     polygon_mask,
     reconcile_flap,
     snap_to_steps,
@@ -244,3 +245,15 @@ def test_a_flap_boundary_moves_onto_its_height_step_and_nowhere_else():
     flat[60:90, 60:200] = True  # on the single layer only
     assert iou(snap_to_steps(flat, height, garment), flat) > 0.97
     assert not snap_to_steps(np.zeros_like(garment), height, garment).any()
+
+
+def test_a_double_layer_is_split_between_two_axes_by_nearness():
+    mask = np.zeros((100, 200), bool)
+    mask[20:81, 10:191] = True  # two flaps' double layers touching along x = 100
+    left = np.array([[10.0, 80.0], [10.0, 20.0]])  # each flap's axis at an end of the region
+    right = np.array([[190.0, 20.0], [190.0, 80.0]])
+    own = nearer_to_axis(mask, [left, right], 0)
+    other = nearer_to_axis(mask, [left, right], 1)
+    assert own[:, :100].sum() == mask[:, :100].sum() and not own[:, 101:].any()
+    assert not (own & other)[:, :100].any() and (own | other).sum() == mask.sum()
+    assert np.array_equal(nearer_to_axis(mask, [left], 0), mask)  # one axis: nothing to split
