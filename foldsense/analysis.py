@@ -303,17 +303,20 @@ def _lengthened(frame, edges, segment: np.ndarray) -> np.ndarray:
 def _flap(frame, edges, axis_segments: list, k: int, chain: tuple, doubles: dict) -> tuple:
     """The flap of axis ``k`` of a set: (polygon, mask, whether the double layer cut the chain's flap).
 
-    The double layer attached to the axis (:func:`double_layer_flap`, snapped to its steps), the
-    part nearer to it than to the set's other axes (:func:`nearer_to_axis`), is the flap where
+    The double layer attached to the axis (:func:`double_layer_flap`, snapped to its steps), less
+    what the set's other axes' double layers hold nearer to them (:func:`nearer_to_axis`), is the flap where
     no chain of edges closes one and the check of the chain's flap where one does
     (:func:`reconcile_flap`). ``doubles`` caches the double layers per axis for the frame.
     """
+    claims = []
+    for segment in axis_segments:
+        key = tuple(np.round(np.asarray(segment, float), 3).ravel())
+        if key not in doubles:
+            doubles[key] = snap_to_steps(double_layer_flap(frame.height, frame.garment_mask, segment), frame.height,
+                                         frame.garment_mask)
+        claims.append(doubles[key])
+    double = nearer_to_axis(claims[k], axis_segments, k, claims)
     axis_segment = axis_segments[k]
-    key = tuple(np.round(np.asarray(axis_segment, float), 3).ravel())
-    if key not in doubles:
-        doubles[key] = snap_to_steps(double_layer_flap(frame.height, frame.garment_mask, axis_segment), frame.height,
-                                     frame.garment_mask)
-    double = nearer_to_axis(doubles[key], axis_segments, k)
     if not chain:
         return mask_polygon(double), double, False
     polygon, layer = chain_flap(axis_segment, chain, edges.segments, frame.height, frame.garment_mask)

@@ -237,13 +237,15 @@ def reconcile_flap(chain_layer: np.ndarray, double_layer: np.ndarray, *, min_iou
     return chain_layer & double_layer
 
 
-def nearer_to_axis(mask: np.ndarray, axis_segments: list, k: int) -> np.ndarray:
-    """The part of ``mask`` nearer to axis ``k`` than to every other axis (pixels; distance to
-    the segments).
+def nearer_to_axis(mask: np.ndarray, axis_segments: list, k: int, claims: list | None = None) -> np.ndarray:
+    """The part of ``mask`` nearer to axis ``k`` than to every other axis that claims it (pixels;
+    distance to the segments).
 
     With several folds, the double layer attached to one axis runs on into the next flap wherever
     the two touch (both lie on the lower layer); each flap lies beside its own axis, so a pixel
-    goes to the nearest. One axis: ``mask`` itself.
+    both double layers hold goes to the nearer axis. ``claims`` are every axis's masks (in
+    ``axis_segments`` order); without them every other axis claims every pixel. One axis:
+    ``mask`` itself.
     """
     mask = np.asarray(mask, bool)
     if len(axis_segments) < 2 or not mask.any():
@@ -262,7 +264,10 @@ def nearer_to_axis(mask: np.ndarray, axis_segments: list, k: int) -> np.ndarray:
     nearer = np.ones(own.shape, bool)
     for j, segment in enumerate(axis_segments):
         if j != k:
-            nearer &= own <= distance(segment)
+            lost = own > distance(segment)
+            if claims is not None:
+                lost &= np.asarray(claims[j], bool)[box]
+            nearer &= ~lost
     out = np.zeros_like(mask)
     out[box] = mask[box] & nearer
     return out

@@ -257,3 +257,8 @@ def test_a_double_layer_is_split_between_two_axes_by_nearness():
     assert own[:, :100].sum() == mask[:, :100].sum() and not own[:, 101:].any()
     assert not (own & other)[:, :100].any() and (own | other).sum() == mask.sum()
     assert np.array_equal(nearer_to_axis(mask, [left], 0), mask)  # one axis: nothing to split
+    # with the axes' own double layers: only a pixel the other one also holds can be lost to it
+    claim = np.zeros_like(mask)
+    claim[20:81, 150:191] = True  # the right axis's double layer holds only its own end
+    kept = nearer_to_axis(mask, [left, right], 0, [mask, claim])
+    assert np.array_equal(kept, mask & ~claim)
