@@ -300,21 +300,24 @@ def _lengthened(frame, edges, segment: np.ndarray) -> np.ndarray:
     return extend_over_outline_edges(edges, along)
 
 
-def _flap(frame, edges, axis_segments: list, k: int, chain: tuple, doubles: dict) -> tuple:
+def _flap(frame, edges, axis_segments: list, k: int, chain: tuple, doubles: dict, read: bool = True) -> tuple:
     """The flap of axis ``k`` of a set: (polygon, mask, whether the double layer cut the chain's flap).
 
     The double layer attached to the axis (:func:`double_layer_flap`, snapped to its steps), less
     what the set's other axes' double layers hold nearer to them (:func:`nearer_to_axis`), is the flap where
     no chain of edges closes one and the check of the chain's flap where one does
-    (:func:`reconcile_flap`). ``doubles`` caches the double layers per axis for the frame.
+    (:func:`reconcile_flap`). ``doubles`` caches the double layers per axis for the frame; with
+    ``read`` False only those already cached are used (an axis without one: no flap from the
+    heights, the chain's flap unchecked, no claim on the others).
     """
+    empty = np.zeros(frame.shape, bool)
     claims = []
     for segment in axis_segments:
         key = tuple(np.round(np.asarray(segment, float), 3).ravel())
-        if key not in doubles:
+        if key not in doubles and read:
             doubles[key] = snap_to_steps(double_layer_flap(frame.height, frame.garment_mask, segment), frame.height,
                                          frame.garment_mask)
-        claims.append(doubles[key])
+        claims.append(doubles.get(key, empty))
     double = nearer_to_axis(claims[k], axis_segments, k, claims)
     axis_segment = axis_segments[k]
     if not chain:
@@ -332,8 +335,9 @@ def _upper_probability(frame, edges, junctions, beliefs, candidates, graph_resul
 
     The MAP hypothesis's flaps are the result's own (``map_flaps``, the union of its layers); every
     other hypothesis's are closed by its MAP upper edges, on its lengthened axes, and snapped to
-    their height steps and checked against the double layer the same way (:func:`_flap`; ``doubles``
-    caches the double layers per axis).
+    their height steps the same way; they are checked against the double layers of the MAP's axes
+    only (``doubles``, read there: one more double layer per other axis would cost ~15 ms each,
+    for a map no score reads). An other hypothesis's axis whose chain closes nothing adds nothing.
     """
     prob = np.zeros(frame.shape, np.float32)
     best = tuple(graph_result.chosen)
@@ -351,6 +355,6 @@ def _upper_probability(frame, edges, junctions, beliefs, candidates, graph_resul
                   for k in range(len(combo))]
         segments = [_lengthened(frame, edges, chain.axis_segment) for chain in chains]
         for k, chain in enumerate(chains):
-            covered |= _flap(frame, edges, segments, k, chain.chain, doubles)[1]
+            covered |= _flap(frame, edges, segments, k, chain.chain, doubles, read=False)[1]
         prob += np.float32(w) * covered
     return np.clip(prob, 0.0, 1.0)

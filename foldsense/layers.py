@@ -102,6 +102,7 @@ def double_layer_flap(
     min_band_share: float = 0.2,
     level_passes: int = 3,
     level_split: float = 0.4,
+    downsample: int = 2,
 ) -> np.ndarray:
     """The flap of one axis read from the height map: the double layer attached to the axis.
 
@@ -134,6 +135,12 @@ def double_layer_flap(
         The band inside the axis where h₂ is measured: from, to (pixels from the axis line).
     min_band_share : float
         A region counts as attached when it holds at least this share of the band's pixels.
+    downsample : int
+        The region is found at 1 / ``downsample`` of the resolution (the smoothing and bands
+        scaled alike), each coarse pixel then standing for its block. On the 529 one-fold
+        training scenes with a right axis (graph: seeds 400,000–, 440,000–, 450,000–; dfs:
+        400,000–), snapped to the steps, 312 flaps right at full resolution and at 2, 315 at 3, 313
+        at 4; 16.4 → 10.6 ms per call with the snapping at 2.
     level_passes, level_split : int, float
         Passes re-setting the threshold between the two levels, and where between them. On the
         266 one-fold training scenes of seeds 400,000–400,149 and 440,000–440,149 with a right
@@ -154,12 +161,25 @@ def double_layer_flap(
     length = float(np.hypot(*d))
     if length < 1.0 or not full.any():
         return empty
-    # everything happens on the garment's bounding box (the flap lies on the garment)
+    # everything happens on the garment's bounding box (the flap lies on the garment), at
+    # 1 / ``downsample`` of the resolution: the region is smooth, and the caller snaps its
+    # boundary onto the steps at full resolution
     box = grown_box(full, int(np.ceil(3 * smoothing_px)) + 1)
-    garment = full[box]
-    h = cv2.GaussianBlur(np.nan_to_num(np.asarray(height, np.float32)[box]), (0, 0), smoothing_px)
-    rel_y = np.arange(box[0].start, box[0].stop, dtype=np.float32)[:, None] - np.float32(p[1])
-    rel_x = np.arange(box[1].start, box[1].stop, dtype=np.float32)[None, :] - np.float32(p[0])
+    f = max(int(downsample), 1)
+    rows, cols = (box[0].stop - box[0].start) // f, (box[1].stop - box[1].start) // f
+    if rows < 3 or cols < 3:
+        return empty
+    box = (slice(box[0].start, box[0].start + f * rows), slice(box[1].start, box[1].start + f * cols))
+    full_garment = full[box]
+    h = np.nan_to_num(np.asarray(height, np.float32)[box])
+    garment = full_garment
+    if f > 1:
+        h = cv2.resize(h, (cols, rows), interpolation=cv2.INTER_AREA)
+        garment = cv2.resize(full_garment.astype(np.float32), (cols, rows), interpolation=cv2.INTER_AREA) > 0.5
+    h = cv2.GaussianBlur(h, (0, 0), smoothing_px / f)
+    # pixel centres of the coarse grid in image coordinates
+    rel_y = (box[0].start + f * np.arange(rows, dtype=np.float32)[:, None] + np.float32(0.5 * (f - 1))) - np.float32(p[1])
+    rel_x = (box[1].start + f * np.arange(cols, dtype=np.float32)[None, :] + np.float32(0.5 * (f - 1))) - np.float32(p[0])
     along = rel_x * np.float32(d[0] / length**2) + rel_y * np.float32(d[1] / length**2)
     across = rel_y * np.float32(d[0] / length) - rel_x * np.float32(d[1] / length)  # signed distance from the axis line (pixels)
     middle = (along > 0.15) & (along < 0.85)
@@ -168,7 +188,7 @@ def double_layer_flap(
     side = 1.0 if garment[near & (across > 0)].sum() >= garment[near & (across < 0)].sum() else -1.0
     inner = side * across
     band = middle & (inner > band_px[0]) & (inner < band_px[1]) & garment
-    if band.sum() < 10:
+    if band.sum() < 10 / f**2:
         return empty
     h2 = float(np.median(h[band]))
     if h2 <= 0:
@@ -186,7 +206,7 @@ def double_layer_flap(
             break
         flap = fill_holes(attached[regions]) & garment
         rest = inside & ~flap
-        if done == level_passes or rest.sum() < 50:
+        if done == level_passes or rest.sum() < 50 / f**2:
             break
         high, low = float(np.median(thinned_at(h, flap))), float(np.median(thinned_at(h, rest)))
         if high <= low:
@@ -194,6 +214,8 @@ def double_layer_flap(
         threshold = low + level_split * (high - low)
     if flap is None:
         return empty
+    if f > 1:
+        flap = np.repeat(np.repeat(flap, f, axis=0), f, axis=1) & full_garment
     empty[box] = flap
     return empty
 
