@@ -336,7 +336,7 @@ def _upper_probability(frame, edges, junctions, beliefs, candidates, graph_resul
     The MAP hypothesis's flaps are the result's own (``map_flaps``, the union of its layers); every
     other hypothesis's are closed by its MAP upper edges, on its lengthened axes, and snapped to
     their height steps the same way; they are checked against the double layers of the MAP's axes
-    only (``doubles``, read there: one more double layer per other axis would cost ~15 ms each,
+    only (``doubles``, read there: one more double layer per other axis would cost ~10 ms each,
     for a map no score reads). An other hypothesis's axis whose chain closes nothing adds nothing.
     """
     prob = np.zeros(frame.shape, np.float32)
