@@ -147,6 +147,7 @@ def analyze(
     edge_params: EdgeParams = EdgeParams(),
     junction_params: JunctionParams = JunctionParams(),
     search_params: SearchParams = SearchParams(),
+    garment_mask: np.ndarray | None = None,
 ) -> Analysis:
     """Find the fold axes and layers of a garment lying on a table, from one top-view depth image.
 
@@ -172,6 +173,10 @@ def analyze(
         The trained models; default: those shipped with the package.
     edge_params, junction_params, search_params
         Thresholds of the stages.
+    garment_mask : (H, W) bool or integer array, optional
+        The garment's pixels (non-zero = garment) if known from elsewhere — a segmentation of a
+        registered colour image, or the ground truth for an ablation; it replaces the depth
+        stage's segmentation (:func:`~foldsense.depth.prepare_depth`).
 
     Returns
     -------
@@ -181,8 +186,8 @@ def analyze(
     Raises
     ------
     InputError
-        Bad depth input (shape, dtype, no valid depth) or no garment on the table; a subclass of
-        ``ValueError``.
+        Bad depth input (shape, dtype, no valid depth), an unusable ``garment_mask``
+        (:class:`GarmentMaskError`) or no garment on the table; a subclass of ``ValueError``.
     MethodError
         An unknown ``method`` or a negative ``n_folds``.
     """
@@ -199,7 +204,7 @@ def analyze(
         times[name] = 1e3 * (now - last)
         last = now
 
-    frame = prepare_depth(depth, intrinsics=intrinsics, depth_scale=depth_scale)
+    frame = prepare_depth(depth, intrinsics=intrinsics, depth_scale=depth_scale, garment_mask=garment_mask)
     tick("depth")
     edges = detect_edges(frame, edge_params)
     tick("edges")

@@ -79,6 +79,8 @@ def build_parser() -> argparse.ArgumentParser:
     analyze.add_argument("--depth-scale", type=float, default=1000.0, help="integer units per metre (1000 = mm, 5000 = TUM)")
     analyze.add_argument("--out", type=Path, default=None, help="overlay picture (PNG)")
     analyze.add_argument("--json", type=Path, default=None, help="result as JSON")
+    analyze.add_argument("--mask", type=Path, default=None,
+                         help="garment mask (.png or .npy, non-zero = garment) to use instead of the depth segmentation")
 
     evaluate = sub.add_parser("evaluate", help="score a stage on held-out synthetic scenes")
     evaluate.add_argument("stage", choices=("depth", "junctions", "pipeline"), help="which stage")
@@ -89,6 +91,8 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate.add_argument("--method", default="dfs",
                           help="pipeline: methods, comma-separated: dfs, graph, graph:SPEC (default dfs)")
     evaluate.add_argument("--unknown-folds", action="store_true", help="pipeline: do not tell analyze the fold count")
+    evaluate.add_argument("--true-mask", action="store_true",
+                          help="pipeline: give analyze each scene's true garment mask (an ablation of the segmentation)")
     evaluate.add_argument("--hard", action="store_true",
                           help="pipeline: the hard scenes (thin fabric 1.5-3 mm, heavy wrinkles, x2 sensor noise, "
                                "10%% missing pixels)")
@@ -148,10 +152,11 @@ def main(argv: list[str] | None = None) -> int:
 
             from . import plot
             from .analysis import analyze
-            from .depth import load_depth
+            from .depth import load_depth, load_mask
 
+            mask = None if args.mask is None else load_mask(args.mask)
             result = analyze(load_depth(args.depth_file, depth_scale=args.depth_scale), n_folds=args.folds,
-                             method=args.method, depth_scale=args.depth_scale)
+                             method=args.method, depth_scale=args.depth_scale, garment_mask=mask)
             if args.out is not None:
                 plot.write_png(args.out, plot.analysis_overlay(result))
             if args.json is not None:
@@ -171,7 +176,7 @@ def main(argv: list[str] | None = None) -> int:
                 methods = tuple(m.strip() for m in args.method.split(",") if m.strip())
                 config = hard_config(args.folds) if args.hard else None
                 reports = evaluate_methods(args.n, methods=methods, n_folds=args.folds, unknown_folds=args.unknown_folds,
-                                           config=config)
+                                           config=config, true_mask=args.true_mask)
                 for report in reports.values():
                     print(report.markdown())
                     print()

@@ -35,6 +35,7 @@ from .errors import (
     DepthShapeError,
     DepthValueError,
     EmptyDepthError,
+    GarmentMaskError,
     GarmentTouchesBorderError,
     NoGarmentError,
     NoValidDepthError,
@@ -46,6 +47,7 @@ __all__ = [
     "DepthParams",
     "as_depth_metres",
     "load_depth",
+    "load_mask",
     "fit_table_plane",
     "prepare_depth",
     "DEPTH_SCALE_MM",
@@ -256,6 +258,34 @@ def load_depth(path: str | Path, /, *, depth_scale: float = DEPTH_SCALE_MM, key:
     else:
         raise DepthFileError(f"unknown depth file type {suffix!r}: expected .npy, .npz or .png")
     return as_depth_metres(data, depth_scale=depth_scale)
+
+
+def load_mask(path: str | Path, /) -> np.ndarray:
+    """Read a garment mask from ``.npy`` (bool or integer) or a single-channel ``.png`` (8 or 16
+    bit): non-zero = garment.
+
+    Raises
+    ------
+    GarmentMaskError
+        The file is missing, of an unknown type, unreadable, not one channel, or not boolean or integer.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise GarmentMaskError(f"no mask file at {path}")
+    suffix = path.suffix.lower()
+    if suffix == ".npy":
+        data = np.load(path, allow_pickle=False)
+    elif suffix == ".png":
+        data = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+        if data is None:
+            raise GarmentMaskError(f"{path.name} is not a readable PNG image")
+    else:
+        raise GarmentMaskError(f"unknown mask file type {suffix!r}: expected .npy or .png")
+    if data.ndim != 2:
+        raise GarmentMaskError(f"{path.name} must be a single-channel image, got shape {data.shape}")
+    if not (data.dtype == bool or np.issubdtype(data.dtype, np.integer)):
+        raise GarmentMaskError(f"{path.name} must hold a boolean or integer mask, got {data.dtype}")
+    return data != 0
 
 
 def _plane_samples(depth: np.ndarray, stride: int) -> tuple[np.ndarray, np.ndarray]:
@@ -618,6 +648,19 @@ def _border_contact(mask: np.ndarray, valid: np.ndarray) -> tuple[int, int]:
     return int((outline & near_outside).sum()), int(outline.sum())
 
 
+def _given_mask(mask: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    """A caller's garment mask as a fresh bool array, checked against the depth image's shape."""
+    arr = np.asarray(mask)
+    if arr.ndim != 2 or arr.shape != tuple(shape):
+        raise GarmentMaskError(f"the garment mask has shape {arr.shape}, the depth image {tuple(shape)}: they must match")
+    if not (arr.dtype == bool or np.issubdtype(arr.dtype, np.integer)):
+        raise GarmentMaskError(
+            f"the garment mask must be boolean or integer (non-zero = garment), got {arr.dtype}; "
+            "threshold a probability map first"
+        )
+    return arr != 0
+
+
 def prepare_depth(
     depth: np.ndarray,
     /,
@@ -626,6 +669,7 @@ def prepare_depth(
     intrinsics: Intrinsics = KINECT,
     depth_scale: float = DEPTH_SCALE_MM,
     rng: np.random.Generator | int | None = 0,
+    garment_mask: np.ndarray | None = None,
 ) -> DepthFrame:
     """Validate a depth image, fit the table, and find the garment.
 
@@ -641,6 +685,11 @@ def prepare_depth(
         Units per metre of integer input.
     rng : Generator, int or None
         Randomness of the RANSAC plane fit (deterministic by default).
+    garment_mask : (H, W) bool or integer array, optional
+        The garment's pixels (non-zero = garment), when the caller knows them better than the
+        height map does: a segmentation of a registered colour image, or the ground truth for an
+        ablation. It replaces the segmentation: the table plane, the band and warp removal and the
+        noise are still measured, on the pixels outside it.
 
     Returns
     -------
@@ -650,12 +699,16 @@ def prepare_depth(
     ------
     DepthDtypeError, DepthShapeError, EmptyDepthError, DepthValueError, NoValidDepthError
         Bad input (see :func:`as_depth_metres`).
+    GarmentMaskError
+        ``garment_mask`` is not a 2-D boolean or integer image of the depth's shape.
     NoGarmentError
-        Nothing stands above the table by more than the noise.
+        Nothing stands above the table by more than the noise (or ``garment_mask`` holds fewer
+        than ``params.min_garment_area_px`` pixels).
     GarmentTouchesBorderError
         The garment reaches the image border or the sensor's dead band.
     """
     metres, valid, median_depth = _metres_and_median(depth, depth_scale)
+    given = None if garment_mask is None else _given_mask(garment_mask, metres.shape)
     if valid.mean() < params.min_valid_fraction:
         raise NoValidDepthError(
             f"only {valid.mean():.1%} of pixels have a reading (need {params.min_valid_fraction:.0%})"
@@ -663,7 +716,7 @@ def prepare_depth(
     plane = fit_table_plane(metres, params=params, rng=rng)
     height = plane.height(metres, intrinsics)
 
-    mask = _segment_coarse(height, valid, params)
+    mask = _segment_coarse(height, valid, params) if given is None else given
     if params.remove_bands:
         # band edges cross the whole image, so they show on the table above and below the
         # garment; the garment's own edges are kept out of the estimate
@@ -682,7 +735,11 @@ def prepare_depth(
                 # surface, as the warp removal below will.
                 if _flattened_sigma(corrected, table) < _flattened_sigma(height, table):
                     height = corrected
-    if params.remove_warp:
+    if given is not None:
+        if params.remove_warp:  # the table is known: one pass removes its warp
+            table = valid & ~cv2.dilate(mask.astype(np.uint8), np.ones((9, 9), np.uint8)).astype(bool)
+            height = height - _quadratic_surface(height, table)
+    elif params.remove_warp:
         # the first pass reuses the mask found before the bands were removed: what is left of
         # the sawtooth between its edges is a smooth slope that would hide thin cloth
         for final in (False, True):  # the second pass sees the thin cloth the first mask missed
@@ -695,12 +752,13 @@ def prepare_depth(
     noise = _table_noise(height, valid, mask)
     area = int(mask.sum())
     if area < params.min_garment_area_px:
+        found = "the garment mask passed in has" if given is not None else "the largest raised region has"
         raise NoGarmentError(
-            f"no garment above the table: the largest raised region has {area} px "
+            f"no garment above the table: {found} {area} px "
             f"(need {params.min_garment_area_px}); table noise {noise * 1e3:.2f} mm"
         )
     contact, outline_length = _border_contact(mask, valid)
-    if contact > params.max_border_contact * outline_length:
+    if contact > params.max_border_contact * outline_length and given is None:
         retry = _segment_off_the_border(height, valid, mask, params)
         if retry is not None:
             mask, contact, outline_length = retry

@@ -18,6 +18,7 @@ __all__ = [
     "NoGarmentError",
     "GarmentTouchesBorderError",
     "DepthFileError",
+    "GarmentMaskError",
     "ModelError",
     "SpecError",
     "MethodError",
@@ -62,6 +63,10 @@ class GarmentTouchesBorderError(InputError):
 
 class DepthFileError(InputError):
     """A depth file cannot be read: unknown suffix, missing key, or not a depth image."""
+
+
+class GarmentMaskError(InputError):
+    """A garment mask passed in is unusable: not a 2-D boolean (or 0/1) image of the depth's shape."""
 
 
 class ModelError(FoldsenseError):

@@ -264,6 +264,7 @@ class PipelineReport:
     n_folds: int
     unknown_folds: bool
     outcomes: tuple
+    true_mask: bool = False
 
     @property
     def scored(self) -> list:
@@ -303,7 +304,8 @@ class PipelineReport:
         k = self.n_folds
         stages = ", ".join(f"{name} {v:.1f}" for name, v in r["ms_stage_median"].items() if name != "total")
         lines = [
-            f"Method `{self.method}`, {k} fold(s), fold count {'unknown' if self.unknown_folds else 'known'}; "
+            f"Method `{self.method}`, {k} fold(s), fold count {'unknown' if self.unknown_folds else 'known'}"
+            f"{', the true garment masks given (an ablation)' if self.true_mask else ''}; "
             f"{r['scenes']} held-out scenes ({r['refused']} refused by the depth stage, counted as misses); "
             f"analyze median {r['ms_median']:.0f} ms per frame ({stages}).",
             "",
@@ -357,19 +359,24 @@ def hard_config(n_folds: int = 1) -> SceneConfig:
 def evaluate_pipeline(
     n: int = 100, *, n_folds: int = 1, method: str = "dfs", unknown_folds: bool = False,
     first_seed: int = EVAL_SEEDS.start, config: SceneConfig | None = None, progress: bool = False,
+    true_mask: bool = False,
 ) -> PipelineReport:
     """Run :func:`foldsense.analyze` on ``n`` held-out scenes and score axes and flaps."""
     return evaluate_methods(n, methods=(method,), n_folds=n_folds, unknown_folds=unknown_folds, first_seed=first_seed,
-                            config=config, progress=progress)[method]
+                            config=config, progress=progress, true_mask=true_mask)[method]
 
 
 def evaluate_methods(
     n: int = 100, *, methods: tuple = ("dfs",), n_folds: int = 1, unknown_folds: bool = False,
     first_seed: int = EVAL_SEEDS.start, config: SceneConfig | None = None, progress: bool = False,
+    true_mask: bool = False,
 ) -> dict:
     """:func:`evaluate_pipeline` for several methods on the very same scenes: ``{method: PipelineReport}``.
 
     A method is "dfs", "graph" (the full model) or "graph:NAME" for a model spec in ``graphs/``.
+    With ``true_mask`` every scene's true garment mask is passed to :func:`~foldsense.analyze`
+    in place of the depth stage's segmentation: the ablation that tells how much of the error
+    the segmentation causes.
     """
     from tqdm import tqdm
 
@@ -383,13 +390,14 @@ def evaluate_methods(
             name, _, spec = m.partition(":")
             try:
                 result = analyze(scene.depth, n_folds=None if unknown_folds else scene.n_folds, method=name,
-                                 intrinsics=scene.intrinsics, graph=spec or "full")
+                                 intrinsics=scene.intrinsics, graph=spec or "full",
+                                 garment_mask=scene.garment_mask if true_mask else None)
             except FoldsenseError as exc:
                 outcomes[m].append(SceneOutcome(seed, scene.n_folds, 0, 0, 0, (), False, np.zeros(0, bool),
                                                 np.zeros(0, bool), {}, type(exc).__name__))
                 continue
             outcomes[m].append(score_scene(scene, result))
-    return {m: PipelineReport(m, n_folds, unknown_folds, tuple(o)) for m, o in outcomes.items()}
+    return {m: PipelineReport(m, n_folds, unknown_folds, tuple(o), true_mask) for m, o in outcomes.items()}
 
 
 def side_by_side_markdown(reports: dict) -> str:

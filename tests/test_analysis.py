@@ -166,6 +166,44 @@ def test_graph_fallback_when_the_treewidth_is_too_large(scene_one_fold, tmp_path
     assert len(res.axes) == 1
 
 
+@pytest.mark.parametrize("method", ["dfs", "graph"])
+def test_a_given_garment_mask_is_the_result_s_garment(scene_one_fold, result, method):
+    truth = scene_one_fold.garment_mask
+    res = fs.analyze(scene_one_fold.depth, n_folds=1, method=method, garment_mask=truth)
+    assert np.array_equal(res.garment_mask, truth)
+    assert np.array_equal(res.upper_mask | res.lower_mask, truth) and not (res.upper_mask & res.lower_mask).any()
+    outcome, own = score_scene(scene_one_fold, res), score_scene(scene_one_fold, result)
+    # the same axis and flap as with the depth stage's own mask (IoU 0.91 with the truth here);
+    # this flap is a hard one either way (measured 0.62 against 0.61)
+    assert outcome.axes_matched == own.axes_matched == 1
+    assert fs.axis.segment_hausdorff(res.axes[0], result.axes[0]) < 5.0
+    assert abs(outcome.flap_iou[0] - own.flap_iou[0]) < 0.05
+    with pytest.raises(fs.GarmentMaskError, match="shape"):
+        fs.analyze(scene_one_fold.depth, garment_mask=truth[:-1])
+
+
+def test_analyze_command_with_a_mask_file(tmp_path, scene_one_fold, capsys):
+    import cv2
+
+    depth, mask = tmp_path / "frame.npy", tmp_path / "mask.png"
+    np.save(depth, scene_one_fold.depth)
+    cv2.imwrite(str(mask), scene_one_fold.garment_mask.astype(np.uint8) * 255)
+    js = tmp_path / "result.json"
+    assert main(["analyze", str(depth), "--folds", "1", "--mask", str(mask), "--json", str(js)]) == 0
+    assert len(json.loads(js.read_text())["axes"]) == 1
+    cv2.imwrite(str(mask), np.zeros((4, 4), np.uint8))
+    assert main(["analyze", str(depth), "--mask", str(mask), "--json", str(tmp_path / "never.json")]) == 2
+    assert "shape" in capsys.readouterr().err and not (tmp_path / "never.json").exists()
+
+
+def test_evaluation_with_the_true_garment_masks():
+    from foldsense.evaluate import evaluate_pipeline
+
+    report = evaluate_pipeline(2, method="dfs", true_mask=True)
+    assert report.true_mask and "true garment masks given" in report.markdown()
+    assert report.rates()["scenes"] == 2 and not evaluate_pipeline(1, method="dfs").true_mask
+
+
 def test_methods_side_by_side_on_the_same_scenes():
     from foldsense.evaluate import evaluate_methods, side_by_side_markdown
 

@@ -313,3 +313,60 @@ def test_thinned_at_takes_the_same_values_as_a_boolean_gather():
     for share in (0.01, 0.5, 1.0):
         selection = rng.random(image.shape) < share
         np.testing.assert_array_equal(thinned_at(image, selection), thinned(image[selection]))
+
+
+# --- a garment mask passed in ---------------------------------------------------------------
+
+
+def test_given_garment_mask_replaces_the_segmentation_and_the_table_is_still_fitted():
+    depth = _table_with_box(0.01)
+    mask = np.zeros(depth.shape, np.uint8)
+    mask[160:320, 210:430] = 255  # a caller's 8-bit mask, a little inside the box
+    frame = fs.prepare_depth(depth, garment_mask=mask)
+    assert np.array_equal(frame.garment_mask, mask > 0)
+    assert not frame.garment_mask.flags.writeable
+    mask[:] = 0  # the frame holds its own copy
+    assert frame.garment_mask.sum() == 160 * 220
+    # the plane is fitted as without the mask: the box stands 10 mm high, the table at 0
+    assert np.nanmedian(frame.height[200:300, 250:400]) == pytest.approx(0.01, abs=0.0005)
+    assert abs(np.nanmedian(frame.height[:100, :100])) < 0.0005
+    assert frame.table == fs.prepare_depth(depth).table
+
+
+@pytest.mark.parametrize(
+    "mask, error, match",
+    [
+        (np.ones((10, 10), bool), fs.GarmentMaskError, "shape"),
+        (np.ones((480, 640, 3), np.uint8), fs.GarmentMaskError, "shape"),
+        (np.full((480, 640), 0.7), fs.GarmentMaskError, "boolean or integer"),
+        (np.zeros((480, 640), bool), fs.NoGarmentError, "mask passed in has 0 px"),
+    ],
+)
+def test_unusable_given_garment_mask(mask, error, match):
+    with pytest.raises(error, match=match):
+        fs.prepare_depth(_table_with_box(0.01), garment_mask=mask)
+    assert issubclass(fs.GarmentMaskError, ValueError)
+
+
+def test_given_garment_mask_reaching_the_border_is_refused():
+    mask = np.zeros((480, 640), bool)
+    mask[150:330, 0:300] = True
+    with pytest.raises(fs.GarmentTouchesBorderError, match="border"):
+        fs.prepare_depth(_table_with_box(0.01), garment_mask=mask)
+
+
+def test_load_mask_png_and_npy(tmp_path):
+    mask = np.zeros((480, 640), bool)
+    mask[100:200, 150:300] = True
+    cv2.imwrite(str(tmp_path / "m.png"), mask.astype(np.uint8) * 255)
+    np.save(tmp_path / "m.npy", mask)
+    assert np.array_equal(fs.load_mask(tmp_path / "m.png"), mask)
+    assert np.array_equal(fs.load_mask(tmp_path / "m.npy"), mask)
+    cv2.imwrite(str(tmp_path / "rgb.png"), np.zeros((4, 4, 3), np.uint8))
+    np.save(tmp_path / "f.npy", mask.astype(float))
+    for name, match in (("rgb.png", "single-channel"), ("f.npy", "boolean or integer"), ("none.png", "no mask file")):
+        with pytest.raises(fs.GarmentMaskError, match=match):
+            fs.load_mask(tmp_path / name)
+    (tmp_path / "m.txt").write_text("1")
+    with pytest.raises(fs.GarmentMaskError, match="unknown mask file type"):
+        fs.load_mask(tmp_path / "m.txt")
