@@ -100,7 +100,7 @@ def build_parser() -> argparse.ArgumentParser:
     train = sub.add_parser("train", help="train the junction dictionary's two forests and the axis SVM from training seeds")
     train.add_argument("--what", choices=("all", "dictionary", "axis", "graph"), default="all",
                        help="which models (default all, in that order: each reads the ones before)")
-    train.add_argument("--scenes", type=int, default=300, help="training scenes per model (default 300)")
+    train.add_argument("--scenes", type=int, default=1000, help="training scenes per model (default 1000)")
     train.add_argument("--first-seed", type=int, default=None,
                        help="seed of the first training scene (default 0 for the dictionary, 100000 for the axis SVM, "
                             "300000 for the factor graph's edge classifier)")

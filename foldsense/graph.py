@@ -136,6 +136,11 @@ class GraphSpec:
         flaps 77 → 76, 80, 84 → 83 and 105 of 150 / 150 / 200 / 200, ECE of P(upper) within 0.002
         with a known count (0.133 → 0.081 unfolded, 0.096 → 0.106 one fold with an unknown one), and
         the graph stage 5–36 % faster (a loaded run's medians).
+    min_axis_probability : float
+        With the fold count unknown, a hypothesis with axes must hold at least one candidate the
+        axis SVM gives this probability: whether the garment is folded at all is the SVM's call
+        (the paper's rule for an unknown count classifies each candidate at 0.5), which axes it
+        shows is the graph's. 0 lets the graph's evidence alone fold a garment.
     marginal_temperature : float
         T of the temperature scaling of the marginals, P ∝ P_graph^(1/T) per edge (the MAP is
         unchanged): the exact marginals of the graph are over-confident, its factors counting
@@ -160,6 +165,7 @@ class GraphSpec:
     max_live: int = 48
     prior_gap: float = 1.5
     marginal_temperature: float = 4.0
+    min_axis_probability: float = 0.5
 
     def __post_init__(self) -> None:
         unknown = set(self.families) - set(FACTOR_FAMILIES)
@@ -852,6 +858,8 @@ def _hypotheses(axes: Axes, n_folds: int | None, spec: GraphSpec) -> tuple[list,
         for combo in itertools.combinations(top, min(k, len(top))):
             runs = [set(cand.edges[i]) for i in combo]
             if any(a & b for a, b in itertools.combinations(runs, 2)):
+                continue
+            if n_folds is None and combo and max(axes.probability[i] for i in combo) < spec.min_axis_probability:
                 continue
             lp = sum(np.log(p[i]) if i in combo else np.log(1 - p[i]) for i in top)
             if spec.has("axis_count") and n_folds is None:

@@ -86,7 +86,7 @@ class TrainingConfig:
         All of :data:`~foldsense.junctions.FEATURE_NAMES`, or the paper's ten only (the ablation).
     """
 
-    scenes: int = 300
+    scenes: int = 1000
     first_seed: int = 0
     n_estimators: int = 160
     max_depth: int = 20
@@ -211,7 +211,7 @@ class AxisTrainingConfig:
     seed : int
     """
 
-    scenes: int = 300
+    scenes: int = 1000
     first_seed: int = 100_000
     c_grid: tuple = (0.0001, 0.001, 0.01, 0.1, 1.0)
     degree: int = 5
@@ -329,7 +329,7 @@ class GraphTrainingConfig:
         Inverse regularisation of the logistic regression.
     """
 
-    scenes: int = 300
+    scenes: int = 1000
     first_seed: int = 300_000
     c: float = 1.0
 

@@ -15,6 +15,7 @@ from foldsense.graph import (
     GraphSpec,
     _Factor,
     _closure_table,
+    _hypotheses,
     _hypothesis_factors,
     _map_and_evidence,
     _merge_subsumed,
@@ -243,3 +244,23 @@ def test_the_marginal_temperature_flattens_the_marginals_and_keeps_the_map(tmp_p
         bad = tmp_path / "bad.toml"
         bad.write_text(full.read_text().replace("marginal_temperature = 4.0", "marginal_temperature = 0.0"))
         load_spec(bad)
+
+
+def test_an_unknown_count_folds_a_garment_only_where_the_svm_accepts_an_axis():
+    from dataclasses import replace
+
+    from foldsense.axis import AxisCandidates, Axes
+
+    # three candidates far apart (no two are readings of one fold), one edge each
+    segments = np.array([[[0, 0], [100, 0]], [[0, 50], [100, 50]], [[0, 100], [100, 100]]], float)
+    cand = AxisCandidates(((0,), (1,), (2,)), np.zeros(3, np.int64), np.zeros(3, np.int64), segments,
+                          np.zeros((3, 10)), None, max_dx=100.0)
+
+    def sets(p, n_folds=None, spec=GraphSpec()):
+        return _hypotheses(Axes(np.zeros(0, np.int64), np.asarray(p, float), cand), n_folds, spec)[0]
+
+    assert GraphSpec().min_axis_probability == 0.5 == load_spec("full").min_axis_probability
+    assert sets([0.45, 0.3, 0.2]) == [()]  # no candidate accepted: unfolded
+    assert sets([0.6, 0.3, 0.2]) == [(), (0,), (0, 1), (0, 2)]  # each set holds an accepted axis
+    assert sets([0.45, 0.3, 0.2], n_folds=1) == [(0,), (1,), (2,)]  # a known count is never gated
+    assert len(sets([0.45, 0.3, 0.2], spec=replace(GraphSpec(), min_axis_probability=0.0))) == 7
