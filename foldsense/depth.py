@@ -283,9 +283,7 @@ def load_mask(path: str | Path, /) -> np.ndarray:
         raise GarmentMaskError(f"unknown mask file type {suffix!r}: expected .npy or .png")
     if data.ndim != 2:
         raise GarmentMaskError(f"{path.name} must be a single-channel image, got shape {data.shape}")
-    if not (data.dtype == bool or np.issubdtype(data.dtype, np.integer)):
-        raise GarmentMaskError(f"{path.name} must hold a boolean or integer mask, got {data.dtype}")
-    return data != 0
+    return _as_mask(data, path.name)
 
 
 def _plane_samples(depth: np.ndarray, stride: int) -> tuple[np.ndarray, np.ndarray]:
@@ -648,17 +646,22 @@ def _border_contact(mask: np.ndarray, valid: np.ndarray) -> tuple[int, int]:
     return int((outline & near_outside).sum()), int(outline.sum())
 
 
+def _as_mask(arr: np.ndarray, what: str) -> np.ndarray:
+    """A boolean or integer mask as a fresh bool array (non-zero = garment)."""
+    if not (arr.dtype == bool or np.issubdtype(arr.dtype, np.integer)):
+        raise GarmentMaskError(
+            f"{what} must be a boolean or integer mask (non-zero = garment), got {arr.dtype}; "
+            "threshold a probability map first"
+        )
+    return arr != 0
+
+
 def _given_mask(mask: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     """A caller's garment mask as a fresh bool array, checked against the depth image's shape."""
     arr = np.asarray(mask)
     if arr.ndim != 2 or arr.shape != tuple(shape):
         raise GarmentMaskError(f"the garment mask has shape {arr.shape}, the depth image {tuple(shape)}: they must match")
-    if not (arr.dtype == bool or np.issubdtype(arr.dtype, np.integer)):
-        raise GarmentMaskError(
-            f"the garment mask must be boolean or integer (non-zero = garment), got {arr.dtype}; "
-            "threshold a probability map first"
-        )
-    return arr != 0
+    return _as_mask(arr, "the garment mask")
 
 
 def prepare_depth(

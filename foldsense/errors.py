@@ -66,7 +66,7 @@ class DepthFileError(InputError):
 
 
 class GarmentMaskError(InputError):
-    """A garment mask passed in is unusable: not a 2-D boolean (or 0/1) image of the depth's shape."""
+    """A garment mask passed in is unusable: not a 2-D boolean or integer image of the depth's shape."""
 
 
 class ModelError(FoldsenseError):
