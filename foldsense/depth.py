@@ -213,6 +213,28 @@ def _metres_and_median(depth: np.ndarray, depth_scale: float) -> tuple[np.ndarra
     return metres, valid, median
 
 
+def _read_array(path: Path, error: type, what: str, key: str | None = None) -> np.ndarray:
+    """The array in a ``.npy``, ``.npz`` (array ``key``, if ``key`` is given) or ``.png`` file
+    (read unchanged); ``error`` names what is wrong with a missing or unreadable file."""
+    if not path.is_file():
+        raise error(f"no {what} file at {path}")
+    suffix = path.suffix.lower()
+    if suffix == ".npy":
+        return np.load(path, allow_pickle=False)
+    if suffix == ".npz" and key is not None:
+        with np.load(path, allow_pickle=False) as archive:
+            if key not in archive:
+                raise error(f"{path.name} has no array {key!r} (it has {sorted(archive.files)})")
+            return archive[key]
+    if suffix == ".png":
+        data = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+        if data is None:
+            raise error(f"{path.name} is not a readable PNG image")
+        return data
+    kinds = ".npy, .npz or .png" if key is not None else ".npy or .png"
+    raise error(f"unknown {what} file type {suffix!r}: expected {kinds}")
+
+
 def load_depth(path: str | Path, /, *, depth_scale: float = DEPTH_SCALE_MM, key: str = "depth") -> np.ndarray:
     """Read a depth image from ``.npy``, ``.npz`` (array ``key``) or 16-bit ``.png``.
 
@@ -237,26 +259,11 @@ def load_depth(path: str | Path, /, *, depth_scale: float = DEPTH_SCALE_MM, key:
         The file is missing, of an unknown type, lacks ``key``, or is not a single-channel image.
     """
     path = Path(path)
-    if not path.is_file():
-        raise DepthFileError(f"no depth file at {path}")
-    suffix = path.suffix.lower()
-    if suffix == ".npy":
-        data = np.load(path, allow_pickle=False)
-    elif suffix == ".npz":
-        with np.load(path, allow_pickle=False) as archive:
-            if key not in archive:
-                raise DepthFileError(f"{path.name} has no array {key!r} (it has {sorted(archive.files)})")
-            data = archive[key]
-    elif suffix == ".png":
-        data = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
-        if data is None:
-            raise DepthFileError(f"{path.name} is not a readable PNG image")
-        if data.ndim != 2 or data.dtype != np.uint16:
-            raise DepthFileError(
-                f"{path.name} must be a single-channel 16-bit PNG, got {data.dtype} with shape {data.shape}"
-            )
-    else:
-        raise DepthFileError(f"unknown depth file type {suffix!r}: expected .npy, .npz or .png")
+    data = _read_array(path, DepthFileError, "depth", key)
+    if path.suffix.lower() == ".png" and (data.ndim != 2 or data.dtype != np.uint16):
+        raise DepthFileError(
+            f"{path.name} must be a single-channel 16-bit PNG, got {data.dtype} with shape {data.shape}"
+        )
     return as_depth_metres(data, depth_scale=depth_scale)
 
 
@@ -270,17 +277,7 @@ def load_mask(path: str | Path, /) -> np.ndarray:
         The file is missing, of an unknown type, unreadable, not one channel, or not boolean or integer.
     """
     path = Path(path)
-    if not path.is_file():
-        raise GarmentMaskError(f"no mask file at {path}")
-    suffix = path.suffix.lower()
-    if suffix == ".npy":
-        data = np.load(path, allow_pickle=False)
-    elif suffix == ".png":
-        data = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
-        if data is None:
-            raise GarmentMaskError(f"{path.name} is not a readable PNG image")
-    else:
-        raise GarmentMaskError(f"unknown mask file type {suffix!r}: expected .npy or .png")
+    data = _read_array(path, GarmentMaskError, "mask")
     if data.ndim != 2:
         raise GarmentMaskError(f"{path.name} must be a single-channel image, got shape {data.shape}")
     return _as_mask(data, path.name)
