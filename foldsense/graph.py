@@ -25,7 +25,8 @@ factor families (each can be switched off by a model spec in ``graphs/``):
     stage's candidates, so the model is solved once per *hypothesis* — a set of non-overlapping
     candidates clamped to axis, every other edge barred from it — and the hypotheses are combined
     exactly: P(h | image) ∝ prior(h) · Z_h^β, where prior(h) holds the SVM's probabilities and the
-    count (exactly ``n_folds`` when known, a prior over 0, 1, 2 when not), Z_h is the
+    count (exactly ``n_folds`` when known, a prior over 0, 1, 2 when not, a set with axes then
+    needing one the SVM accepts: ``min_axis_probability``), Z_h is the
     hypothesis's partition function and β the spec's ``evidence_temperature``. The MAP is the best hypothesis's max-product labelling; the
     marginals are the mixture of the hypotheses' sum-product marginals.
 
@@ -140,7 +141,11 @@ class GraphSpec:
         With the fold count unknown, a hypothesis with axes must hold at least one candidate the
         axis SVM gives this probability: whether the garment is folded at all is the SVM's call
         (the paper's rule for an unknown count classifies each candidate at 0.5), which axes it
-        shows is the graph's. 0 lets the graph's evidence alone fold a garment.
+        shows is the graph's. 0 lets the graph's evidence alone fold a garment, which it did with
+        the models trained on 1000 scenes on both real unfolded frames (SVM at most 0.21 / 0.45).
+        At 0.5 on training seeds: unfolded garments without an axis 92 → 92 % (420,000–) and 85 →
+        86 % (425,000–); exact axis sets one fold 68 → 64 % (420,100–), two folds 45 → 44 %
+        (420,200–), where DFS reads 65 and 42 %.
     marginal_temperature : float
         T of the temperature scaling of the marginals, P ∝ P_graph^(1/T) per edge (the MAP is
         unchanged): the exact marginals of the graph are over-confident, its factors counting
