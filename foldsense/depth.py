@@ -735,18 +735,17 @@ def prepare_depth(
                 # surface, as the warp removal below will.
                 if _flattened_sigma(corrected, table) < _flattened_sigma(height, table):
                     height = corrected
-    if given is not None:
-        if params.remove_warp:  # the table is known: one pass removes its warp
-            table = valid & ~cv2.dilate(mask.astype(np.uint8), np.ones((9, 9), np.uint8)).astype(bool)
-            height = height - _quadratic_surface(height, table)
-    elif params.remove_warp:
+    if params.remove_warp:
         # the first pass reuses the mask found before the bands were removed: what is left of
-        # the sawtooth between its edges is a smooth slope that would hide thin cloth
-        for final in (False, True):  # the second pass sees the thin cloth the first mask missed
+        # the sawtooth between its edges is a smooth slope that would hide thin cloth; the second
+        # pass sees the thin cloth the first mask missed. A given mask is the table's complement
+        # already: one pass removes the warp.
+        for final in (False, True) if given is None else (True,):
             table = valid & ~cv2.dilate(mask.astype(np.uint8), np.ones((9, 9), np.uint8)).astype(bool)
             height = height - _quadratic_surface(height, table)
-            mask = _segment(height, valid, params) if final else _segment_coarse(height, valid, params)
-    elif params.remove_bands:
+            if given is None:
+                mask = _segment(height, valid, params) if final else _segment_coarse(height, valid, params)
+    elif params.remove_bands and given is None:
         mask = _segment(height, valid, params)
 
     noise = _table_noise(height, valid, mask)
