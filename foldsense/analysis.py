@@ -342,7 +342,8 @@ def _upper_probability(frame, edges, junctions, beliefs, candidates, graph_resul
     other hypothesis's are closed by its MAP upper edges, on its lengthened axes, and snapped to
     their height steps the same way; they are checked against the double layers of the MAP's axes
     only (``doubles``, read there: one more double layer per other axis would cost ~10 ms each,
-    for a map no score reads). An other hypothesis's axis whose chain closes nothing adds nothing.
+    for a map no score reads). An other hypothesis's axis whose chain closes nothing adds its double
+    layer if it is one of the MAP's axes (the rule of the result's own flaps), else nothing.
     """
     prob = np.zeros(frame.shape, np.float32)
     best = tuple(graph_result.chosen)
