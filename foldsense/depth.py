@@ -330,11 +330,17 @@ def fit_table_plane(
     a_mat = coords[triples]  # (K, 3, 3)
     ok = np.abs(np.linalg.det(a_mat)) > 1e-6
     planes = np.linalg.solve(a_mat[ok], inv_z[triples[ok]][..., None])[..., 0]  # (K, 3)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        resid = 1.0 / (c_s @ planes.T) - z_s[:, None]  # table depth - depth: > 0 above the table
     t = params.ransac_threshold_m
-    inliers = (np.abs(resid) < t).sum(axis=0)
-    below = (resid < -t).sum(axis=0)
+    # |1/(c·plane) - z| < t, read in inverse depth without dividing the (n, K) table: with
+    # z > t (a table a few metres away at most), 1/(z + t) < c·plane < 1/(z - t); a point
+    # lies below the plane by more than t where c·plane > 1/(z - t) or the plane passes
+    # behind the camera there (c·plane < 0)
+    inverse = c_s @ planes.T  # (n, K) inverse depths of the planes at the scored points
+    with np.errstate(divide="ignore"):
+        far_end = np.where(z_s > t, 1.0 / np.maximum(z_s - t, 0.0), np.inf)[:, None]
+    near_end = (1.0 / (z_s + t))[:, None]
+    inliers = np.count_nonzero((inverse > near_end) & (inverse < far_end), axis=0)
+    below = np.count_nonzero((inverse > far_end) | (inverse < 0.0), axis=0)
     best = planes[np.argmax(inliers - params.ransac_below_penalty * below)]
 
     sigma = t / 2
@@ -611,8 +617,14 @@ def _largest_seeded(region: np.ndarray, seeds: np.ndarray) -> np.ndarray | None:
     n, labels = cv2.connectedComponents(region.astype(np.uint8), connectivity=8)
     seeded = np.bincount(labels[seeds & region], minlength=n)[:n] > 0
     seeded[0] = False
-    if not seeded.any():
+    picks = np.flatnonzero(seeded)
+    if picks.size == 0:
         return None
+    if picks.size == 1:
+        return labels == int(picks[0])
+    if picks.size <= 8:  # a few seeded components (the usual case): count only theirs
+        area = np.array([np.count_nonzero(labels == k) for k in picks])
+        return labels == int(picks[np.argmax(area)])
     area = np.bincount(labels.ravel(), minlength=n)
     return labels == int(np.argmax(np.where(seeded, area, -1)))
 
