@@ -482,8 +482,8 @@ def segment_hausdorff(a: np.ndarray, b: np.ndarray) -> float:
 
 # --- the SVM, as plain arrays ----------------------------------------------------------------------
 
-AXIS_MODEL_VERSION = 2
-_SVM_ARRAYS = ("mean", "scale", "support_vectors", "dual_coef", "feature_low", "feature_high")
+AXIS_MODEL_VERSION = 3  # 3: the scaler's offset (was "mean": a min-max scaler's is its low end)
+_SVM_ARRAYS = ("offset", "scale", "support_vectors", "dual_coef", "feature_low", "feature_high")
 _SVM_SCALARS = ("intercept", "gamma", "coef0", "degree", "prob_a", "prob_b")
 
 
@@ -491,16 +491,18 @@ _SVM_SCALARS = ("intercept", "gamma", "coef0", "degree", "prob_a", "prob_b")
 class AxisModel:
     """The axis SVM (polynomial kernel, Platt probabilities) as plain arrays: safe to store.
 
-    ``P(axis | x) = 1 / (1 + exp(prob_a · f(z) + prob_b))`` with ``z = (clip(x) - mean) / scale`` and
+    ``P(axis | x) = 1 / (1 + exp(prob_a · f(z) + prob_b))`` with ``z = (clip(x) - offset) / scale`` and
     ``f(z) = Σ_i dual_coef_i (gamma ⟨sv_i, z⟩ + coef0)^degree + intercept``, the decision value of
     scikit-learn's ``SVC`` for the "axis" class. ``clip`` holds each feature within
     [``feature_low``, ``feature_high``], the range the SVM was trained on (0.5–99.5 % of the
     training candidates): a degree-5 polynomial extrapolates wildly past its data (``H_b`` above
     its training axes' values sent a perfect candidate to P ≈ 0), and another scene or sensor can
-    push any feature there.
+    push any feature there. The shipped SVM's scaler maps that range onto [0, 1] (``offset`` =
+    ``feature_low``, ``scale`` = ``feature_high - feature_low``), so the polynomial is only ever
+    evaluated inside the unit box its support vectors fill.
     """
 
-    mean: np.ndarray
+    offset: np.ndarray
     scale: np.ndarray
     support_vectors: np.ndarray
     dual_coef: np.ndarray
@@ -515,7 +517,7 @@ class AxisModel:
     metadata: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        n = len(self.mean)
+        n = len(self.offset)
         low = np.full(n, -np.inf) if self.feature_low is None else np.asarray(self.feature_low, float)
         high = np.full(n, np.inf) if self.feature_high is None else np.asarray(self.feature_high, float)
         if low.shape != (n,) or high.shape != (n,) or (low > high).any():
@@ -525,17 +527,22 @@ class AxisModel:
 
     @classmethod
     def from_sklearn(cls, scaler, calibrated, metadata: dict | None = None, feature_low=None, feature_high=None) -> "AxisModel":
-        """Pack a fitted ``StandardScaler`` and ``CalibratedClassifierCV(SVC(kernel="poly"),
-        method="sigmoid", ensemble=False)`` over the classes 0 (edge) and 1 (axis), with the feature
-        range its inputs are clipped to (default: none)."""
+        """Pack a fitted ``MinMaxScaler`` (or ``StandardScaler``) and
+        ``CalibratedClassifierCV(SVC(kernel="poly"), method="sigmoid", ensemble=False)`` over the
+        classes 0 (edge) and 1 (axis), with the feature range its inputs are clipped to (default:
+        none)."""
         inner = calibrated.calibrated_classifiers_
         if len(inner) != 1 or list(calibrated.classes_) != [0, 1]:
             raise ModelError("the axis SVM must be one sigmoid-calibrated SVC over the classes 0 (edge) and 1 (axis)")
         svc, platt = inner[0].estimator, inner[0].calibrators[0]
         if svc.kernel != "poly":
             raise ModelError("the axis SVM must have a polynomial kernel")
+        if hasattr(scaler, "min_"):  # MinMaxScaler: z = x · scale_ + min_
+            offset, scale = -np.asarray(scaler.min_, float) / scaler.scale_, 1.0 / np.asarray(scaler.scale_, float)
+        else:  # StandardScaler: z = (x - mean_) / scale_
+            offset, scale = np.asarray(scaler.mean_, float), np.asarray(scaler.scale_, float)
         return cls(
-            mean=np.asarray(scaler.mean_, float), scale=np.asarray(scaler.scale_, float),
+            offset=offset, scale=scale,
             support_vectors=np.asarray(svc.support_vectors_, float), dual_coef=np.asarray(svc.dual_coef_[0], float),
             intercept=float(svc.intercept_[0]), gamma=float(svc._gamma), coef0=float(svc.coef0), degree=int(svc.degree),
             prob_a=float(platt.a_), prob_b=float(platt.b_), feature_low=feature_low, feature_high=feature_high,
@@ -544,8 +551,8 @@ class AxisModel:
 
     def decision(self, x: np.ndarray) -> np.ndarray:
         """SVM decision values (> 0: axis) of feature rows ``x`` (n, len(AXIS_FEATURE_NAMES))."""
-        x = np.clip(np.asarray(x, float).reshape(-1, len(self.mean)), self.feature_low, self.feature_high)
-        z = (x - self.mean) / self.scale
+        x = np.clip(np.asarray(x, float).reshape(-1, len(self.offset)), self.feature_low, self.feature_high)
+        z = (x - self.offset) / self.scale
         base = self.gamma * z @ self.support_vectors.T + self.coef0
         kernel = base
         for _ in range(self.degree - 1):  # repeated products: several times faster than ** on floats
@@ -580,7 +587,7 @@ class AxisModel:
             raise ModelError(f"{path.name} was trained on other features than this foldsense uses")
         n = len(AXIS_FEATURE_NAMES)
         sv = arrays["support_vectors"]
-        if sv.ndim != 2 or sv.shape[1] != n or len(arrays["dual_coef"]) != len(sv) or arrays["mean"].shape != (n,):
+        if sv.ndim != 2 or sv.shape[1] != n or len(arrays["dual_coef"]) != len(sv) or arrays["offset"].shape != (n,):
             raise ModelError(f"{path.name} has arrays of the wrong shape")
         try:
             model = cls(**arrays, **{k: header[k] for k in _SVM_SCALARS}, metadata=header.get("metadata", {}))

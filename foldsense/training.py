@@ -272,7 +272,7 @@ def train_axis_model(
     from sklearn.calibration import CalibratedClassifierCV
     from sklearn.model_selection import GridSearchCV, GroupKFold
     from sklearn.pipeline import make_pipeline
-    from sklearn.preprocessing import StandardScaler
+    from sklearn.preprocessing import MinMaxScaler
     from sklearn.svm import SVC
 
     from .axis import AXIS_MODEL_FILE, AxisModel
@@ -287,12 +287,16 @@ def train_axis_model(
     # Platt probabilities by a sigmoid fitted on held-out folds (what SVC(probability=True) did)
     svm = CalibratedClassifierCV(SVC(kernel="poly", degree=config.degree, coef0=config.coef0, class_weight="balanced"),
                                  method="sigmoid", ensemble=False, cv=5)
-    pipe = make_pipeline(StandardScaler(), svm)
+    # the clipped range onto [0, 1]: a degree-5 polynomial over standardised features (unbounded,
+    # their products largest in the corners few candidates fill) gave a run with arrows at both ends,
+    # full width and a double layer P = 0.003, falling as its arrow readings grew more certain; over
+    # the unit box it reads 0.86 and rises with the evidence
+    pipe = make_pipeline(MinMaxScaler(), svm)
     search = GridSearchCV(pipe, {"calibratedclassifiercv__estimator__C": list(config.c_grid)}, scoring="f1",
                           cv=GroupKFold(n_splits=5), n_jobs=1)
     search.fit(x, samples.y, groups=samples.seed)
     steps = search.best_estimator_.named_steps
-    scaler, calibrated = steps["standardscaler"], steps["calibratedclassifiercv"]
+    scaler, calibrated = steps["minmaxscaler"], steps["calibratedclassifiercv"]
     metadata = {
         "training_config": asdict(config),
         "best_C": float(search.best_params_["calibratedclassifiercv__estimator__C"]),
@@ -395,3 +399,4 @@ def train_edge_model(config: GraphTrainingConfig = GraphTrainingConfig(), out_di
     if out_dir is not None:
         model.save(Path(out_dir) / EDGE_MODEL_FILE)
     return model
+

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from sklearn.calibration import CalibratedClassifierCV
-from sklearn.preprocessing import StandardScaler
+from sklearn.preprocessing import MinMaxScaler, StandardScaler
 from sklearn.svm import SVC
 
 from foldsense import DepthShapeError, ModelError
@@ -157,13 +157,15 @@ def test_hausdorff_of_segments():
     assert segment_hausdorff([(0, 0), (10, 0)], [(0, 3), (14, 3)]) == pytest.approx(5.0)  # (14, 3) to (10, 0)
 
 
-@pytest.fixture(scope="module", params=[0.0, 1.0], ids=["coef0=0", "coef0=1"])
+@pytest.fixture(scope="module", params=[(0.0, StandardScaler), (1.0, StandardScaler), (1.0, MinMaxScaler)],
+                ids=["coef0=0", "coef0=1", "coef0=1, min-max"])
 def packed(request):
+    coef0, scaler_type = request.param
     rng = np.random.default_rng(0)
     x = rng.normal(size=(300, len(AXIS_FEATURE_NAMES)))
     y = (x[:, 0] + 0.5 * x[:, 1] > 0.3).astype(int)
-    scaler = StandardScaler().fit(x)
-    svm = CalibratedClassifierCV(SVC(kernel="poly", degree=5, C=1.0, coef0=request.param), method="sigmoid",
+    scaler = scaler_type().fit(x)
+    svm = CalibratedClassifierCV(SVC(kernel="poly", degree=5, C=1.0, coef0=coef0), method="sigmoid",
                                  ensemble=False, cv=3)
     svm.fit(scaler.transform(x), y)
     return AxisModel.from_sklearn(scaler, svm, {"note": "test"}), scaler, svm, x

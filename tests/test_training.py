@@ -102,7 +102,7 @@ def test_axis_svm_and_edge_model_train_and_load(tmp_path):
     svm = train_axis_model(AxisTrainingConfig(scenes=12, c_grid=(1.0,)), tmp_path, progress=False)
     back = AxisModel.load(tmp_path / AXIS_MODEL_FILE)
     assert back.metadata["candidates"] == svm.metadata["candidates"] > 0 and back.metadata["true_axes"] > 0
-    x = np.random.default_rng(0).normal(size=(5, len(back.mean)))
+    x = np.random.default_rng(0).normal(size=(5, len(back.offset)))
     np.testing.assert_array_equal(back.probability(x), svm.probability(x))
     edge = train_edge_model(GraphTrainingConfig(scenes=9), tmp_path, progress=False)
     again = EdgeUnaryModel.load(tmp_path / EDGE_MODEL_FILE)
