@@ -103,7 +103,11 @@ class GraphSpec:
         "upper" marginal was over-confident; a grid over {1, 0.5, 0.25} × {1, 0.5} on training
         seeds 300,120–300,159 (one fold) and 300,200–300,239 (two folds) lowered its expected
         calibration error from 0.216 / 0.180 to 0.205 / 0.158 with the axis and flap rates within
-        a scene or two.
+        a scene or two. Re-scored on 2026-12-18 on the seeds of ``marginal_temperature``
+        (``benchmarks/fit_graph_temperatures.py --families``; ECE of P(upper) / Brier score at
+        T = 4): 1 × 1 0.081 / 0.484, 1 × 0.5 0.079 / 0.490, 0.5 × 1 0.047 / 0.469, 0.5 × 0.5
+        0.044 / 0.468, 0.25 × 1 0.042 / 0.472, 0.25 × 0.5 0.041 / 0.471, every axis right in
+        77.5 % of the scenes throughout: 0.5 × 0.5 kept (the least Brier score).
     closure_violation : float
         Weight (in (0, 1]) of a labelling that leaves a flap's outline open at an edge end.
     floor : float
@@ -113,7 +117,10 @@ class GraphSpec:
         more probable one.
     evidence_temperature : float
         β in P(h | image) ∝ prior(h) · Z_h^β: how much the rest of the graph's fit moves the
-        choice of axes away from the axis SVM's (0: not at all).
+        choice of axes away from the axis SVM's (0: not at all). Re-scored on 2026-12-18 on the
+        seeds of ``marginal_temperature`` (200 scenes, the hypotheses' stored terms re-weighted):
+        every axis right in 77.5 % of the scenes at 0.05, 77.0 % at 0, 0.02 and 0.1, 76.5 % at
+        0.2, 75.5 % at 0.5.
     count_prior : tuple of float
         Prior of 0, 1 and 2 folds when the count is unknown.
     prune_noise : float
@@ -151,7 +158,12 @@ class GraphSpec:
         unchanged): the exact marginals of the graph are over-confident, its factors counting
         shared evidence more than once. Fitted by the labels' log-likelihood on training seeds
         300,240–300,299 (one and two folds, 1,719 edges): minimal at T = 4–6 (NLL 1.77 at T = 1,
-        0.99 at 4; ECE of P(upper) 0.163 → 0.050).
+        0.99 at 4; ECE of P(upper) 0.163 → 0.050). Re-scored on 2026-12-18, with the models trained on
+        1000 scenes, on seeds 470,000–470,099 (one fold) and 471,000–471,099 (two folds), apart from
+        every model's (``benchmarks/fit_graph_temperatures.py``, 5,605 edges): the Brier score least
+        at T = 3 (0.466; 0.468 at 4), the ECE of P(upper) least at 6 (0.041; 0.044 at 4, 0.068 at 3),
+        the NLL falling without end (231 edges, clamped against their truth by a wrong hypothesis,
+        keep P ≈ 0 at any T): 4 kept.
     """
 
     name: str = "full"

@@ -37,6 +37,7 @@ __all__ = [
     "GraphTrainingConfig",
     "collect_edge_samples",
     "train_edge_model",
+    "fit_graph_temperatures",
 ]
 
 
@@ -400,3 +401,82 @@ def train_edge_model(config: GraphTrainingConfig = GraphTrainingConfig(), out_di
         model.save(Path(out_dir) / EDGE_MODEL_FILE)
     return model
 
+
+
+def fit_graph_temperatures(
+    seeds_by_folds: dict, *, spec="full", grid: tuple = (1.0, 1.5, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0),
+    beta_grid: tuple = (0.0, 0.02, 0.05, 0.1, 0.2, 0.5), progress: bool = True,
+) -> dict:
+    """Score the factor graph's ``marginal_temperature`` T and ``evidence_temperature`` β.
+
+    The scenes (``{n_folds: seeds}``, training seeds apart from every model's) are analysed once
+    with the fold count known and T = 1. Each T of ``grid`` then scales the marginals,
+    P ∝ P_graph^(1/T) per edge (the MAP does not move), scored by the mean negative log-likelihood
+    of the true labels (:func:`foldsense.truth.match_edges`), their Brier score (the squared error
+    of the four probabilities) and the expected calibration error of P(upper). The log-likelihood
+    is ruled by the few edges a hypothesis clamps against their truth (an axis edge of a wrong axis
+    keeps P(its label) ≈ 0 at any T) and falls without end as T grows; the Brier score and the ECE
+    are bounded. Each β of ``beta_grid`` re-chooses every scene's hypothesis among those solved,
+    by log prior + β · log Z (the stored terms of :class:`~foldsense.graph.GraphResult`), and is
+    scored by the share of scenes whose chosen axes, lengthened as :func:`~foldsense.analyze`
+    lengthens them, all match a true axis.
+
+    Returns
+    -------
+    dict
+        ``"nll"``, ``"brier"`` and ``"ece_upper"`` per T; ``"axes_right"`` per β; ``"best"``: the T of
+        least Brier score and of least ECE, the β of most scenes right; ``"edges"``,
+        ``"clamped_wrong"`` (edges whose true label has P < 1e-6 at T = 1), ``"scenes"`` and the seeds.
+    """
+    from dataclasses import replace as _replace
+
+    from .analysis import _lengthened, analyze
+    from .axis import segment_hausdorff
+    from .errors import FoldsenseError
+    from .evaluate import AXIS_MATCH_FRAC, expected_calibration_error
+    from .graph import load_spec
+    from .truth import match_edges
+    from .types import Label
+
+    base = _replace(load_spec(spec), marginal_temperature=1.0)
+    probs, labels, hypotheses = [], [], []  # per scene: (log prior, log Z, whether each hypothesis is right)
+    for folds, seeds in seeds_by_folds.items():
+        _check_training_seeds(int(seeds[0]), len(seeds))
+        for seed in tqdm(seeds, desc=f"{folds} fold(s)", unit="scene", disable=not progress):
+            scene = make_scene(int(seed), n_folds=int(folds))
+            try:
+                res = analyze(scene.depth, n_folds=int(folds), method="graph", graph=base, intrinsics=scene.intrinsics)
+            except FoldsenseError:
+                continue
+            probs.append(np.asarray(res.marginals, float))
+            labels.append(match_edges(res.edge_set, scene).label.astype(np.int64))
+            g, cand = res.graph_result, res.axis_set.candidates
+            tol = AXIS_MATCH_FRAC * garment_extent_px(scene.garment_mask)
+
+            def right(combo) -> bool:
+                axes = [_lengthened(res.frame, res.edge_set, cand.segment[i]) for i in combo]
+                hit = [any(segment_hausdorff(a, t) <= tol for a in axes) for t in scene.axes]
+                return len(combo) == len(scene.axes) and all(hit)
+
+            hypotheses.append((np.asarray(g.hypothesis_log_prior, float), np.asarray(g.hypothesis_log_evidence, float),
+                               np.array([right(h) for h in g.hypotheses], bool)))
+    p = np.concatenate(probs) if probs else np.zeros((0, 4))
+    y = np.concatenate(labels) if labels else np.zeros(0, np.int64)
+    nll, brier, ece = {}, {}, {}
+    onehot = np.eye(4)[y]
+    for t in grid:
+        q = np.maximum(p, 1e-300) ** (1.0 / t)
+        q /= q.sum(axis=1, keepdims=True)
+        nll[float(t)] = float(-np.mean(np.log(np.maximum(q[np.arange(len(y)), y], 1e-300)))) if len(y) else float("nan")
+        brier[float(t)] = float(np.mean(((q - onehot) ** 2).sum(axis=1))) if len(y) else float("nan")
+        ece[float(t)] = expected_calibration_error(q[:, int(Label.UPPER)], y == int(Label.UPPER))
+    axes_right = {}
+    for beta in beta_grid:
+        chosen = [ok[int(np.argmax(prior + beta * log_z))] if len(ok) else False for prior, log_z, ok in hypotheses]
+        axes_right[float(beta)] = float(np.mean(chosen)) if chosen else float("nan")
+    best = {"marginal_temperature_brier": min(brier, key=brier.get) if len(y) else None,
+            "marginal_temperature_ece": min(ece, key=ece.get) if len(y) else None,
+            "evidence_temperature": max(axes_right, key=axes_right.get) if hypotheses else None}
+    return {"nll": nll, "brier": brier, "ece_upper": ece, "axes_right": axes_right, "best": best, "edges": int(len(y)),
+            "clamped_wrong": int((p[np.arange(len(y)), y] < 1e-6).sum()) if len(y) else 0, "scenes": len(hypotheses),
+            "seeds": {int(k): [int(v[0]), int(v[-1])] for k, v in seeds_by_folds.items()}}

@@ -111,3 +111,17 @@ def test_axis_svm_and_edge_model_train_and_load(tmp_path):
     np.testing.assert_allclose(p.sum(axis=1), 1.0)
     with pytest.raises(ValueError, match="training range"):
         GraphTrainingConfig(first_seed=EVAL_SEEDS.start)
+
+
+def test_graph_temperatures_are_scored_on_training_scenes():
+    from foldsense.training import fit_graph_temperatures
+
+    fit = fit_graph_temperatures({1: range(470_000, 470_003)}, grid=(1.0, 4.0), beta_grid=(0.0, 0.05), progress=False)
+    assert fit["scenes"] == 3 and fit["edges"] > 0
+    assert set(fit["brier"]) == {1.0, 4.0} and set(fit["axes_right"]) == {0.0, 0.05}
+    for t in (1.0, 4.0):
+        assert 0.0 <= fit["brier"][t] <= 2.0 and 0.0 <= fit["ece_upper"][t] <= 1.0 and fit["nll"][t] >= 0.0
+    assert fit["best"]["marginal_temperature_brier"] == min(fit["brier"], key=fit["brier"].get)
+    assert all(0.0 <= v <= 1.0 for v in fit["axes_right"].values())
+    with pytest.raises(ValueError):
+        fit_graph_temperatures({1: range(1_000_000, 1_000_002)}, progress=False)  # evaluation seeds
