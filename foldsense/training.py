@@ -402,7 +402,6 @@ def train_edge_model(config: GraphTrainingConfig = GraphTrainingConfig(), out_di
     return model
 
 
-
 def fit_graph_temperatures(
     seeds_by_folds: dict, *, spec="full", grid: tuple = (1.0, 1.5, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0),
     beta_grid: tuple = (0.0, 0.02, 0.05, 0.1, 0.2, 0.5), progress: bool = True,

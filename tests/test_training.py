@@ -123,5 +123,5 @@ def test_graph_temperatures_are_scored_on_training_scenes():
         assert 0.0 <= fit["brier"][t] <= 2.0 and 0.0 <= fit["ece_upper"][t] <= 1.0 and fit["nll"][t] >= 0.0
     assert fit["best"]["marginal_temperature_brier"] == min(fit["brier"], key=fit["brier"].get)
     assert all(0.0 <= v <= 1.0 for v in fit["axes_right"].values())
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="training range"):
         fit_graph_temperatures({1: range(1_000_000, 1_000_002)}, progress=False)  # evaluation seeds
