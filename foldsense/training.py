@@ -210,6 +210,13 @@ class AxisTrainingConfig:
         A candidate is a true axis when its Hausdorff distance to one is at most this fraction of
         the garment's horizontal extent (the evaluation's criterion).
     seed : int
+    class_weight : str or None
+        The SVC's class weights: None (every candidate counts once) or "balanced" (the axes,
+        6 % of the candidates, weighted up to half the loss; until 2026-12-18). Balanced, the
+        margin leans towards the axes: with the same ranking of the one-fold candidates (the
+        true axis on top in 80.0 / 80.3 % of 300 training scenes, 440,000–) an unfolded garment
+        had a candidate above 0.5 in 10.5 % of 190 scenes (425,000–), unweighted in 6.3 %; the
+        cross-validated F1 0.822 / 0.830.
     """
 
     scenes: int = 1000
@@ -219,6 +226,7 @@ class AxisTrainingConfig:
     coef0: float = 1.0
     match_frac: float = 0.07
     seed: int = 0
+    class_weight: str | None = None
 
     def __post_init__(self) -> None:
         _check_training_seeds(self.first_seed, self.scenes)
@@ -286,8 +294,8 @@ def train_axis_model(
     low, high = np.percentile(samples.x, [0.5, 99.5], axis=0)
     x = np.clip(samples.x, low, high)
     # Platt probabilities by a sigmoid fitted on held-out folds (what SVC(probability=True) did)
-    svm = CalibratedClassifierCV(SVC(kernel="poly", degree=config.degree, coef0=config.coef0, class_weight="balanced"),
-                                 method="sigmoid", ensemble=False, cv=5)
+    svm = CalibratedClassifierCV(SVC(kernel="poly", degree=config.degree, coef0=config.coef0,
+                                     class_weight=config.class_weight), method="sigmoid", ensemble=False, cv=5)
     # the clipped range onto [0, 1]: a degree-5 polynomial over standardised features (unbounded,
     # their products largest in the corners few candidates fill) gave a run with arrows at both ends,
     # full width and a double layer P = 0.003, falling as its arrow readings grew more certain; over
