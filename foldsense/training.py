@@ -216,7 +216,9 @@ class AxisTrainingConfig:
         margin leans towards the axes: with the same ranking of the one-fold candidates (the
         true axis on top in 80.0 / 80.3 % of 300 training scenes, 440,000–) an unfolded garment
         had a candidate above 0.5 in 10.5 % of 190 scenes (425,000–), unweighted in 6.3 %; the
-        cross-validated F1 0.822 / 0.830.
+        cross-validated F1 0.823 / 0.831. The price: fewer axes accepted when the count is unknown
+        (one fold, exact sets, dfs / graph: 79.3 / 74.7 → 76.0 / 74.7 % on 150 training scenes from
+        472,000; unfolded without an axis 88.0 / 90.7 → 91.3 / 92.7 % from 473,000).
     """
 
     scenes: int = 1000
