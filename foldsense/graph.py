@@ -120,7 +120,7 @@ class GraphSpec:
         choice of axes away from the axis SVM's (0: not at all). Re-scored on 2026-12-18 on the
         seeds of ``marginal_temperature`` (200 scenes, the hypotheses' stored terms re-weighted):
         every axis right in 77.5 % of the scenes at 0.05, 77.0 % at 0, 0.02 and 0.1, 76.5 % at
-        0.2, 75.5 % at 0.5.
+        0.2, 75.5 % at 0.5 (with the shipped, unweighted SVM: 77.5 % from 0 to 0.1, 75.0 % at 0.5).
     count_prior : tuple of float
         Prior of 0, 1 and 2 folds when the count is unknown.
     prune_noise : float
@@ -163,7 +163,8 @@ class GraphSpec:
         every model's (``benchmarks/fit_graph_temperatures.py``, 5,605 edges): the Brier score least
         at T = 3 (0.466; 0.468 at 4), the ECE of P(upper) least at 6 (0.041; 0.044 at 4, 0.068 at 3),
         the NLL falling without end (231 edges, clamped against their truth by a wrong hypothesis,
-        keep P ≈ 0 at any T): 4 kept.
+        keep P ≈ 0 at any T): 4 kept. (Those with the class-balanced SVM of that morning; with the
+        shipped, unweighted one: Brier 0.4658 at 3 and 0.4676 at 4, ECE 0.039 at 6 and 0.044 at 4.)
     """
 
     name: str = "full"
