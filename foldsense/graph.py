@@ -107,7 +107,9 @@ class GraphSpec:
         (``benchmarks/fit_graph_temperatures.py --families``; ECE of P(upper) / Brier score at
         T = 4): 1 × 1 0.081 / 0.484, 1 × 0.5 0.079 / 0.490, 0.5 × 1 0.047 / 0.469, 0.5 × 0.5
         0.044 / 0.468, 0.25 × 1 0.042 / 0.472, 0.25 × 0.5 0.041 / 0.471, every axis right in
-        77.5 % of the scenes throughout: 0.5 × 0.5 kept (the least Brier score).
+        77.5 % of the scenes throughout: 0.5 × 0.5 kept (the least Brier score). With the shipped,
+        unweighted SVM 0.5 × 0.5 and 0.5 × 1 tie on the Brier score (0.4676 / 0.4675, ECE 0.044 /
+        0.045, every axis right 77.5 / 77.0 %).
     closure_violation : float
         Weight (in (0, 1]) of a labelling that leaves a flap's outline open at an edge end.
     floor : float
