@@ -931,6 +931,13 @@ def junction_links(edges: Edges, junctions: Junctions, bridge_frac: float) -> np
     return np.unique(np.concatenate([pairs, np.asarray(extra, np.int64)]), axis=0)
 
 
+def tempered_marginals(marginals: np.ndarray, temperature: float) -> np.ndarray:
+    """Temperature scaling of per-edge marginals (N, 4): P ∝ P^(1/T) per row, rows summing to 1
+    (``GraphSpec.marginal_temperature``; the argmax of each row does not move)."""
+    out = np.maximum(np.asarray(marginals, float), 1e-300) ** (1.0 / temperature)
+    return out / out.sum(axis=1, keepdims=True)
+
+
 def infer_labels(
     edges: Edges, junctions: Junctions, beliefs: JunctionBeliefs, axes: Axes, affinity: dict,
     n_folds: int | None = None, spec: "GraphSpec | str" = "full", model: EdgeUnaryModel | None = None,
@@ -1022,8 +1029,7 @@ def infer_labels(
         r[2] = _marginals(r[3], n, r[4], r[5], r[6]) if h else np.zeros((n, 4))
     marg = np.tensordot(w, np.stack([r[2] for r in results]), axes=(0, 0))
     marg /= np.maximum(marg.sum(axis=1, keepdims=True), 1e-300)
-    marg = np.maximum(marg, 1e-300) ** (1.0 / spec.marginal_temperature)
-    marg /= marg.sum(axis=1, keepdims=True)
+    marg = tempered_marginals(marg, spec.marginal_temperature)
     combo = results[best][0]
     return GraphResult(
         labels=results[best][1], marginals=marg, axes=tuple(tuple(cand.edges[i]) for i in combo), chosen=tuple(combo),

@@ -440,10 +440,9 @@ def fit_graph_temperatures(
     from dataclasses import replace as _replace
 
     from .analysis import _lengthened, analyze
-    from .axis import segment_hausdorff
     from .errors import FoldsenseError
     from .evaluate import AXIS_MATCH_FRAC, expected_calibration_error
-    from .graph import load_spec
+    from .graph import load_spec, tempered_marginals
     from .truth import match_edges
     from .types import Label
 
@@ -463,9 +462,8 @@ def fit_graph_temperatures(
             tol = AXIS_MATCH_FRAC * garment_extent_px(scene.garment_mask)
 
             def right(combo) -> bool:
-                axes = [_lengthened(res.frame, res.edge_set, cand.segment[i]) for i in combo]
-                hit = [any(segment_hausdorff(a, t) <= tol for a in axes) for t in scene.axes]
-                return len(combo) == len(scene.axes) and all(hit)
+                axes = np.array([_lengthened(res.frame, res.edge_set, cand.segment[i]) for i in combo]).reshape(-1, 2, 2)
+                return len(combo) == len(scene.axes) and bool(axis_truth(scene.axes, axes, tol).all())
 
             hypotheses.append((np.asarray(g.hypothesis_log_prior, float), np.asarray(g.hypothesis_log_evidence, float),
                                np.array([right(h) for h in g.hypotheses], bool)))
@@ -474,8 +472,7 @@ def fit_graph_temperatures(
     nll, brier, ece = {}, {}, {}
     onehot = np.eye(4)[y]
     for t in grid:
-        q = np.maximum(p, 1e-300) ** (1.0 / t)
-        q /= q.sum(axis=1, keepdims=True)
+        q = tempered_marginals(p, t)
         nll[float(t)] = float(-np.mean(np.log(np.maximum(q[np.arange(len(y)), y], 1e-300)))) if len(y) else float("nan")
         brier[float(t)] = float(np.mean(((q - onehot) ** 2).sum(axis=1))) if len(y) else float("nan")
         ece[float(t)] = expected_calibration_error(q[:, int(Label.UPPER)], y == int(Label.UPPER))
