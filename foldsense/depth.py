@@ -496,7 +496,8 @@ def _lower_sigma(values: np.ndarray, valid: np.ndarray) -> float:
     return 1.4826 * float(np.median(-below)) if below.size > 10 else 0.0
 
 
-def _segment(height: np.ndarray, valid: np.ndarray, params: DepthParams, smooth: np.ndarray | None = None) -> np.ndarray:
+def _segment(height: np.ndarray, valid: np.ndarray, params: DepthParams, smooth: np.ndarray | None = None,
+             allowed: np.ndarray | None = None) -> np.ndarray:
     """Garment mask by hysteresis on the smoothed height map.
 
     The region is found on a strongly smoothed map (the sensor's noise is correlated over a
@@ -505,7 +506,8 @@ def _segment(height: np.ndarray, valid: np.ndarray, params: DepthParams, smooth:
     rim (within two smoothing sigmas of its edge) therefore also has to reach
     ``params.edge_fraction`` of the highest lightly smoothed height near it, which puts the
     outline back within a pixel or two of the step whatever the cloth's thickness, and cuts the necks by which table noise clings to the garment. Inside the rim,
-    wrinkles and hems standing above the cloth do not punch holes.
+    wrinkles and hems standing above the cloth do not punch holes. ``allowed`` (bool, the image's
+    shape) limits the region, e.g. to pixels off the border and the dead bands.
     """
     if smooth is None:  # ``_smooth(height, params.smoothing_sigma_px)``, when the caller has it
         smooth = _smooth(height, params.smoothing_sigma_px)
@@ -514,7 +516,10 @@ def _segment(height: np.ndarray, valid: np.ndarray, params: DepthParams, smooth:
     high = max(params.k_high * sigma, params.min_high_m)
     low = max(params.k_low * sigma, params.min_low_m)
     filled = np.where(finite, smooth, np.float32(0.0)).astype(np.float32, copy=False)
-    coarse = _largest_seeded(finite & (filled > low), finite & (filled > high))
+    region = finite & (filled > low)
+    if allowed is not None:
+        region &= allowed
+    coarse = _largest_seeded(region, finite & (filled > high))
     if coarse is None:
         return np.zeros_like(valid)
     coarse = fill_holes(coarse)
@@ -594,7 +599,9 @@ def _segment_off_the_border(height: np.ndarray, valid: np.ndarray, mask: np.ndar
     the lower half) does not see. The garment is segmented again with the low threshold at the
     table's upper tail, ever further out: first mirrored from its lower tail, then (the table's
     levels skewed above the fitted plane) read off the table away from where the cloth stands
-    clear of it. A garment that does reach the border reaches it at every threshold.
+    clear of it. Last, the region is kept off the border and the dead bands, which the smoothing
+    lets a garment lying a few pixels off them run into. A garment that does reach the border
+    reaches it at every threshold.
     """
     smooth = _smooth(height, params.smoothing_sigma_px)
     for tail in _table_tails(smooth, valid, mask, params, (1.0, 0.3, 0.1)):
@@ -602,6 +609,14 @@ def _segment_off_the_border(height: np.ndarray, valid: np.ndarray, mask: np.ndar
         contact, outline_length = _border_contact(strict, valid)
         if int(strict.sum()) >= params.min_garment_area_px and contact <= params.max_border_contact * outline_length:
             return strict, contact, outline_length
+    # The smoothing carries the cloth's height a few pixels into a dead band beside it (the
+    # normalised convolution reads only the valid side there), so a garment lying a few pixels
+    # off the band seems to run into it at every threshold. Kept off the band, the region's rim
+    # test then finds the table between them; a garment cut by the band still runs along it.
+    kept_off = _segment(height, valid, params, smooth, allowed=~_outside_region(valid))
+    contact, outline_length = _border_contact(kept_off, valid)
+    if int(kept_off.sum()) >= params.min_garment_area_px and contact <= params.max_border_contact * outline_length:
+        return kept_off, contact, outline_length
     return None
 
 

@@ -120,6 +120,15 @@ def test_garment_cut_by_the_dead_band():
         fs.prepare_depth(depth)
 
 
+def test_garment_a_few_pixels_off_the_dead_band_is_analysed():
+    # training seed: the garment lies 12 px below the top dead band; the smoothing carried its
+    # height into the band, every threshold's region ran into it, and the frame was refused as cut
+    scene = make_scene(478_257, n_folds=1)
+    frame = fs.prepare_depth(scene.depth)
+    truth = scene.garment_mask
+    assert (frame.garment_mask & truth).sum() / (frame.garment_mask | truth).sum() > 0.9
+
+
 def test_bad_depth_scale():
     with pytest.raises(fs.DepthValueError, match="depth_scale"):
         fs.as_depth_metres(np.ones((48, 64), np.uint16), depth_scale=0)
