@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .axis import Axes, AxisModel, axis_candidates, extend_along_outline, extend_over_outline_edges, select_axes
+from .axis import Axes, AxisModel, axis_candidates, lengthen_axis, select_axes
 from .depth import DEPTH_SCALE_MM, prepare_depth
 from .dictionary import JunctionBeliefs, JunctionDictionary, classify_junctions
 from .edges import EdgeParams, Edges, detect_edges
@@ -43,8 +43,7 @@ class Analysis:
     axes : list of ((x1, y1), (x2, y2))
         The fold axes as pixel segments, most probable first: each chosen candidate's run,
         lengthened along its line where the fold runs on past its corners
-        (:func:`~foldsense.axis.extend_along_outline`, then
-        :func:`~foldsense.axis.extend_over_outline_edges`).
+        (:func:`~foldsense.axis.lengthen_axis`).
     axis_probability : list of float
         The axis SVM's probability for each axis.
     layers : list of (H, W) bool
@@ -247,7 +246,7 @@ def analyze(
         labels = graph_result.labels.astype(np.uint8)
         marginals = graph_result.marginals
     # the chosen axes, lengthened along the outline where the fold runs on past their corners
-    axis_segments = [_lengthened(frame, edges, s) for s in axes.segments]
+    axis_segments = [lengthen_axis(frame.height, frame.garment_mask, edges, s) for s in axes.segments]
     polygons, layers = [], []
     doubles: dict = {}
     for k, c in enumerate(chains):
@@ -296,13 +295,6 @@ def analyze(
         graph_result=graph_result,
         flap_sources=tuple(flap_sources),
     )
-
-
-def _lengthened(frame, edges, segment: np.ndarray) -> np.ndarray:
-    """An axis lengthened where the fold runs on past its run's corners: by the height map's
-    doubled cloth along its line, then over the outline edges continuing it."""
-    along = extend_along_outline(frame.height, frame.garment_mask, segment, edges.max_dx)
-    return extend_over_outline_edges(edges, along)
 
 
 def _flap(frame, edges, axis_segments: list, k: int, chain: tuple, doubles: dict, read: bool = True) -> tuple:
@@ -359,7 +351,7 @@ def _upper_probability(frame, edges, junctions, beliefs, candidates, graph_resul
         covered = np.zeros(frame.shape, bool)
         chains = [search_upper_layer(edges, junctions, beliefs, axes, k, search_params, affinity, area, allowed=upper)
                   for k in range(len(combo))]
-        segments = [_lengthened(frame, edges, chain.axis_segment) for chain in chains]
+        segments = [lengthen_axis(frame.height, frame.garment_mask, edges, chain.axis_segment) for chain in chains]
         for k, chain in enumerate(chains):
             covered |= _flap(frame, edges, segments, k, chain.chain, doubles, read=False)[1]
         prob += np.float32(w) * covered

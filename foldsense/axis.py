@@ -52,6 +52,7 @@ __all__ = [
     "segment_hausdorff",
     "extend_along_outline",
     "extend_over_outline_edges",
+    "lengthen_axis",
 ]
 
 CORNER_TYPES = ("L", "I", "arrow", "T")
@@ -839,3 +840,26 @@ def extend_over_outline_edges(
             if lo[k] < start and hi[k] >= start - gap:
                 start, changed = float(lo[k]), True
     return np.array([p + start * u, p + end * u])
+
+
+def lengthen_axis(height: np.ndarray, garment_mask: np.ndarray, edges: Edges, segment: np.ndarray) -> np.ndarray:
+    """An axis lengthened where the fold runs on past its run's corners: by the height map's
+    doubled cloth along its line (:func:`extend_along_outline`), then over the outline edges
+    continuing it (:func:`extend_over_outline_edges`). What :func:`foldsense.analyze` reports.
+
+    Parameters
+    ----------
+    height : (H, W) float
+        Height above the table (metres), NaN where unknown.
+    garment_mask : (H, W) bool
+    edges : Edges
+        The edge stage's output (its outline edges and ``max_dx``).
+    segment : (2, 2) float
+        The axis ((x1, y1), (x2, y2)) in pixels.
+
+    Returns
+    -------
+    (2, 2) float
+    """
+    along = extend_along_outline(height, garment_mask, segment, edges.max_dx)
+    return extend_over_outline_edges(edges, along)

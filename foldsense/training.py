@@ -439,7 +439,8 @@ def fit_graph_temperatures(
     """
     from dataclasses import replace as _replace
 
-    from .analysis import _lengthened, analyze
+    from .analysis import analyze
+    from .axis import lengthen_axis
     from .errors import FoldsenseError
     from .evaluate import AXIS_MATCH_FRAC, expected_calibration_error
     from .graph import load_spec, tempered_marginals
@@ -462,7 +463,8 @@ def fit_graph_temperatures(
             tol = AXIS_MATCH_FRAC * garment_extent_px(scene.garment_mask)
 
             def right(combo) -> bool:
-                axes = np.array([_lengthened(res.frame, res.edge_set, cand.segment[i]) for i in combo]).reshape(-1, 2, 2)
+                axes = np.array([lengthen_axis(res.frame.height, res.frame.garment_mask, res.edge_set, cand.segment[i])
+                                 for i in combo]).reshape(-1, 2, 2)
                 return len(combo) == len(scene.axes) and bool(axis_truth(scene.axes, axes, tol).all())
 
             hypotheses.append((np.asarray(g.hypothesis_log_prior, float), np.asarray(g.hypothesis_log_evidence, float),
