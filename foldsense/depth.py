@@ -790,10 +790,14 @@ def prepare_depth(
             mask, contact, outline_length = retry
             noise = _table_noise(height, valid, mask)
     if contact > params.max_border_contact * outline_length:
+        area = int(mask.sum())
+        # a small region reaching the border on a noisy table is more often the table's bands or
+        # warp than cloth (thin garments filling the view are lost so: see the README)
+        hint = "; so small a region may be the table's own relief, not cloth" if area < 5 * params.min_garment_area_px else ""
         raise GarmentTouchesBorderError(
             f"the garment touches the image border or the sensor's dead band along {contact} of its "
             f"{outline_length} outline pixels (allowed {params.max_border_contact:.0%}); its outline is "
-            "cut, so folds cannot be analysed"
+            f"cut, so folds cannot be analysed (the region found: {area} px, table noise {noise * 1e3:.2f} mm{hint})"
         )
     height = height.astype(np.float32)
     height[~valid] = np.nan

@@ -99,7 +99,7 @@ def test_bare_table_has_no_garment(seed):
 
 def test_garment_cut_by_the_image_border():
     depth = _table_with_box(0.01, box=(0, 150, 300, 330))
-    with pytest.raises(fs.GarmentTouchesBorderError, match="border"):
+    with pytest.raises(fs.GarmentTouchesBorderError, match=r"border.*the region found: \d+ px, table noise"):
         fs.prepare_depth(depth)
 
 
