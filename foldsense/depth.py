@@ -793,7 +793,8 @@ def prepare_depth(
         area = int(mask.sum())
         # a small region reaching the border on a noisy table is more often the table's bands or
         # warp than cloth (thin garments filling the view are lost so: see the README)
-        hint = "; so small a region may be the table's own relief, not cloth" if area < 5 * params.min_garment_area_px else ""
+        small = area < 5 * params.min_garment_area_px
+        hint = "; so small a region may be the table's own relief, not cloth" if small else ""
         raise GarmentTouchesBorderError(
             f"the garment touches the image border or the sensor's dead band along {contact} of its "
             f"{outline_length} outline pixels (allowed {params.max_border_contact:.0%}); its outline is "
