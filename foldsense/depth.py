@@ -604,19 +604,20 @@ def _segment_off_the_border(height: np.ndarray, valid: np.ndarray, mask: np.ndar
     reaches it at every threshold.
     """
     smooth = _smooth(height, params.smoothing_sigma_px)
-    for tail in _table_tails(smooth, valid, mask, params, (1.0, 0.3, 0.1)):
-        strict = _segment(height, valid, replace(params, min_low_m=max(params.min_low_m, tail)), smooth)
+
+    def attempts():  # made one at a time: the first clear of the border ends the search
+        for tail in _table_tails(smooth, valid, mask, params, (1.0, 0.3, 0.1)):
+            yield _segment(height, valid, replace(params, min_low_m=max(params.min_low_m, tail)), smooth)
+        # The smoothing carries the cloth's height a few pixels into a dead band beside it (the
+        # normalised convolution reads only the valid side there), so a garment lying a few pixels
+        # off the band seems to run into it at every threshold. Kept off the band, the region's rim
+        # test then finds the table between them; a garment cut by the band still runs along it.
+        yield _segment(height, valid, params, smooth, allowed=~_outside_region(valid))
+
+    for strict in attempts():
         contact, outline_length = _border_contact(strict, valid)
         if int(strict.sum()) >= params.min_garment_area_px and contact <= params.max_border_contact * outline_length:
             return strict, contact, outline_length
-    # The smoothing carries the cloth's height a few pixels into a dead band beside it (the
-    # normalised convolution reads only the valid side there), so a garment lying a few pixels
-    # off the band seems to run into it at every threshold. Kept off the band, the region's rim
-    # test then finds the table between them; a garment cut by the band still runs along it.
-    kept_off = _segment(height, valid, params, smooth, allowed=~_outside_region(valid))
-    contact, outline_length = _border_contact(kept_off, valid)
-    if int(kept_off.sum()) >= params.min_garment_area_px and contact <= params.max_border_contact * outline_length:
-        return kept_off, contact, outline_length
     return None
 
 
