@@ -448,7 +448,8 @@ def fit_graph_temperatures(
     from .types import Label
 
     base = _replace(load_spec(spec), marginal_temperature=1.0)
-    probs, labels, hypotheses = [], [], []  # per scene: (log prior, log Z, whether each hypothesis is right)
+    # per scene: the marginals, the true labels, and (log prior, log Z, whether each hypothesis is right)
+    probs, labels, hypotheses = [], [], []
     for folds, seeds in seeds_by_folds.items():
         _check_training_seeds(int(seeds[0]), len(seeds))
         for seed in tqdm(seeds, desc=f"{folds} fold(s)", unit="scene", disable=not progress):
@@ -462,9 +463,14 @@ def fit_graph_temperatures(
             g, cand = res.graph_result, res.axis_set.candidates
             tol = AXIS_MATCH_FRAC * garment_extent_px(scene.garment_mask)
 
+            lengthened: dict = {}  # candidate index -> its lengthened segment (hypotheses share candidates)
+
             def right(combo) -> bool:
-                axes = np.array([lengthen_axis(res.frame.height, res.frame.garment_mask, res.edge_set, cand.segment[i])
-                                 for i in combo]).reshape(-1, 2, 2)
+                for i in combo:
+                    if i not in lengthened:
+                        lengthened[i] = lengthen_axis(res.frame.height, res.frame.garment_mask, res.edge_set,
+                                                      cand.segment[i])
+                axes = np.array([lengthened[i] for i in combo]).reshape(-1, 2, 2)
                 return len(combo) == len(scene.axes) and bool(axis_truth(scene.axes, axes, tol).all())
 
             hypotheses.append((np.asarray(g.hypothesis_log_prior, float), np.asarray(g.hypothesis_log_evidence, float),
