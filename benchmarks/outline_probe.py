@@ -23,10 +23,10 @@ from collections import Counter
 import numpy as np
 
 import foldsense as fs
-from foldsense.axis import CORNER_TYPES, outline_successors, read_corners, segment_hausdorff
+from foldsense.axis import CORNER_TYPES, outline_successors, read_corners
 from foldsense.evaluate import AXIS_MATCH_FRAC, EVAL_SEEDS
 from foldsense.synth import make_scene
-from foldsense.training import garment_extent_px
+from foldsense.training import axis_truth, garment_extent_px
 
 
 def _distance_to_segments(points: np.ndarray, segments: np.ndarray) -> np.ndarray:
@@ -74,7 +74,7 @@ def main() -> None:
 
         tol = AXIS_MATCH_FRAC * garment_extent_px(scene.garment_mask)
         candidates = res.axis_set.candidates.segment
-        if len(candidates) and min(segment_hausdorff(c, axis) for c in candidates) <= tol:
+        if axis_truth(candidates, scene.axes, tol).any():
             misses["a raw candidate within the tolerance"] += 1
             continue
         on_line = [k for k in np.flatnonzero(edges.outline)
