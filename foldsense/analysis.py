@@ -23,6 +23,7 @@ from .junctions import JunctionParams, Junctions, find_junctions
 from .layers import (chain_flap, double_layer_flap, edge_labels, edges_along, lower_layer, mask_polygon, nearer_to_axis,
                      reconcile_flap, snap_to_steps)
 from .search import SearchParams, layer_affinity, search_upper_layer
+from .threads import with_single_threaded_blas
 from .types import KINECT, DepthFrame, Intrinsics, Label, readonly
 
 __all__ = ["LABEL_NAMES", "METHODS", "Analysis", "analyze"]
@@ -133,6 +134,7 @@ class Analysis:
                 f"{self.timings_ms.get('total', 0):.0f} ms)")
 
 
+@with_single_threaded_blas
 def analyze(
     depth: np.ndarray,
     n_folds: int | None = None,
@@ -189,6 +191,11 @@ def analyze(
         (:class:`GarmentMaskError`) or no garment on the table; a subclass of ``ValueError``.
     MethodError
         An unknown ``method`` or a negative ``n_folds``.
+
+    Notes
+    -----
+    BLAS runs single-threaded for the call (:mod:`foldsense.threads`: the pipeline's matrices are
+    small, and OpenBLAS's threads slowed it down), process-wide, as BLAS offers no other way.
     """
     if method not in METHODS:
         raise MethodError(f"unknown method {method!r}; choose one of {', '.join(METHODS)}")

@@ -12,7 +12,8 @@ import foldsense
 PKG = Path(foldsense.__file__).resolve().parent
 
 # the pipeline, upstream first; a stage may import only stages before it, plus types, errors,
-# modelfile (the shared plain-array model format) and raster (shared mask operations)
+# modelfile (the shared plain-array model format), raster (shared mask operations) and threads
+# (the BLAS thread limit)
 PIPELINE = ["depth", "edges", "junctions", "dictionary", "axis", "graph", "search", "layers", "analysis", "pipeline"]
 BESIDE = {"synth", "evaluate", "plot", "cli", "demo", "truth", "training"}
 
@@ -32,7 +33,7 @@ def _imports(path: Path) -> set[str]:
 
 @pytest.mark.parametrize("stage", [s for s in PIPELINE if (PKG / f"{s}.py").exists()])
 def test_stage_imports_only_upstream(stage):
-    allowed = {"types", "errors", "modelfile", "raster", *PIPELINE[: PIPELINE.index(stage)]}
+    allowed = {"types", "errors", "modelfile", "raster", "threads", *PIPELINE[: PIPELINE.index(stage)]}
     used = _imports(PKG / f"{stage}.py")
     assert used <= allowed, f"{stage} imports {sorted(used - allowed)}"
     assert not used & BESIDE
