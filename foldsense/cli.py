@@ -109,6 +109,8 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--max-depth", type=int, default=20, help="tree depth (default 20, as the paper)")
     train.add_argument("--features", choices=("extended", "paper"), default="extended",
                        help="all junction features (default) or the paper's ten only")
+    train.add_argument("--distance", type=float, nargs=2, metavar=("MIN", "MAX"), default=None,
+                       help="the training scenes' camera distance above the table (metres; default: the generator's)")
     train.add_argument("--out", type=Path, default=None, help="model folder (default: the package's data/)")
     train.add_argument("--progress", action=argparse.BooleanOptionalAction, default=True)
 
@@ -193,10 +195,11 @@ def main(argv: list[str] | None = None) -> int:
             from .training import AxisTrainingConfig, TrainingConfig, train_axis_model, train_dictionary
 
             out = args.out or Path(__file__).resolve().parent / "data"
+            distance = {} if args.distance is None else {"distance_range": tuple(args.distance)}
             if args.what in ("all", "dictionary"):
                 config = TrainingConfig(scenes=args.scenes, first_seed=0 if args.first_seed is None else args.first_seed,
                                         seed=args.seed, n_estimators=args.trees, max_depth=args.max_depth,
-                                        features=args.features)
+                                        features=args.features, **distance)
                 forests = train_dictionary(config, out, progress=args.progress)
                 for name, forest in forests.items():
                     print(f"{name}: {forest.n_trees} trees, {len(forest.feature)} nodes, "
@@ -204,7 +207,8 @@ def main(argv: list[str] | None = None) -> int:
             if args.what in ("all", "axis"):
                 # the SVM reads the forests' output, so it is trained after them, on other seeds
                 axis_config = AxisTrainingConfig(scenes=args.scenes, seed=args.seed,
-                                                 first_seed=100_000 if args.first_seed is None else args.first_seed)
+                                                 first_seed=100_000 if args.first_seed is None else args.first_seed,
+                                                 **distance)
                 dictionary, _ = _models_in(out, axis=False)
                 model = train_axis_model(axis_config, out, progress=args.progress, dictionary=dictionary)
                 print(f"axis SVM: C = {model.metadata['best_C']}, cross-validated F1 {model.metadata['cv_f1']:.3f}, "
@@ -213,7 +217,8 @@ def main(argv: list[str] | None = None) -> int:
                 from .training import GraphTrainingConfig, train_edge_model
 
                 graph_config = GraphTrainingConfig(scenes=args.scenes,
-                                                   first_seed=300_000 if args.first_seed is None else args.first_seed)
+                                                   first_seed=300_000 if args.first_seed is None else args.first_seed,
+                                                   **distance)
                 # the edge features read the forests and the SVM
                 dictionary, axis_model = _models_in(out)
                 edge_model = train_edge_model(graph_config, out, progress=args.progress, dictionary=dictionary,

@@ -21,7 +21,7 @@ from .dictionary import FOREST_FILES, PackedForest
 from .errors import ModelError
 from .evaluate import TRAIN_SEEDS
 from .junctions import FEATURE_NAMES, PAPER_FEATURE_NAMES
-from .synth import make_scene
+from .synth import SceneConfig, make_scene
 from .truth import label_scene
 
 __all__ = [
@@ -41,15 +41,20 @@ __all__ = [
 ]
 
 
+DEFAULT_DISTANCE_RANGE = SceneConfig().distance_range
+"""The training scenes' camera distance (metres): the generator's default."""
+
+
 def _check_training_seeds(first_seed: int, scenes: int) -> None:
     last = first_seed + scenes - 1
     if first_seed not in TRAIN_SEEDS or last not in TRAIN_SEEDS:
         raise ValueError(f"training seeds {first_seed}..{last} leave the training range {TRAIN_SEEDS}")
 
 
-def _analysed_scenes(seeds, progress: bool, dictionary=None):
-    """For each seed (folds cycle 0, 1, 2) the depth stage accepts: the scene and the low-level
-    stages' outputs (frame, edges, junctions, beliefs)."""
+def _analysed_scenes(seeds, progress: bool, dictionary=None, distance_range: tuple = DEFAULT_DISTANCE_RANGE):
+    """For each seed (folds cycle 0, 1, 2) the depth stage accepts: the scene (camera
+    ``distance_range`` metres above the table) and the low-level stages' outputs (frame, edges,
+    junctions, beliefs)."""
     from .depth import prepare_depth
     from .dictionary import classify_junctions
     from .edges import detect_edges
@@ -57,7 +62,7 @@ def _analysed_scenes(seeds, progress: bool, dictionary=None):
     from .junctions import find_junctions
 
     for seed in tqdm(list(seeds), desc="scenes", unit="scene", disable=not progress):
-        scene = make_scene(int(seed), n_folds=int(seed) % 3)
+        scene = make_scene(int(seed), n_folds=int(seed) % 3, distance_range=tuple(distance_range))
         try:
             frame = prepare_depth(scene.depth, intrinsics=scene.intrinsics)
         except FoldsenseError:
@@ -85,6 +90,8 @@ class TrainingConfig:
         The forests' random state.
     features : {"extended", "paper"}
         All of :data:`~foldsense.junctions.FEATURE_NAMES`, or the paper's ten only (the ablation).
+    distance_range : (float, float)
+        The camera's distance above the table in the training scenes (metres).
     """
 
     scenes: int = 1000
@@ -94,6 +101,7 @@ class TrainingConfig:
     cap_per_target: int = 600
     seed: int = 0
     features: str = "extended"
+    distance_range: tuple = DEFAULT_DISTANCE_RANGE
 
     def __post_init__(self) -> None:
         if self.features not in ("extended", "paper"):
@@ -123,11 +131,12 @@ class Samples:
     seed: np.ndarray
 
 
-def collect_samples(seeds, *, progress: bool = True) -> Samples:
-    """Label the junctions of one scene per seed (folds alternate 1, 2) and stack their orderings."""
+def collect_samples(seeds, *, progress: bool = True, distance_range: tuple = DEFAULT_DISTANCE_RANGE) -> Samples:
+    """Label the junctions of one scene per seed (folds alternate 1, 2; the camera
+    ``distance_range`` metres above the table) and stack their orderings."""
     xs, ys, outs, ss = [], [], [], []
     for seed in tqdm(list(seeds), desc="scenes", unit="scene", disable=not progress):
-        labelled = label_scene(make_scene(int(seed), n_folds=1 + int(seed) % 2))
+        labelled = label_scene(make_scene(int(seed), n_folds=1 + int(seed) % 2, distance_range=tuple(distance_range)))
         if labelled is None:
             continue
         j = labelled.junctions
@@ -164,7 +173,8 @@ def train_dictionary(config: TrainingConfig = TrainingConfig(), out_dir: str | P
 
     Returns ``{"all": PackedForest, "outline": PackedForest}``.
     """
-    samples = collect_samples(range(config.first_seed, config.first_seed + config.scenes), progress=progress)
+    samples = collect_samples(range(config.first_seed, config.first_seed + config.scenes), progress=progress,
+                              distance_range=config.distance_range)
     if len(samples.y) == 0:
         raise ValueError("no junctions in the training scenes")
     metadata = {
@@ -219,6 +229,8 @@ class AxisTrainingConfig:
         cross-validated F1 0.823 / 0.831. The price: fewer axes accepted when the count is unknown
         (one fold, exact sets, dfs / graph: 79.3 / 74.7 → 76.0 / 74.7 % on 150 training scenes from
         472,000; unfolded without an axis 88.0 / 90.7 → 91.3 / 92.7 % from 473,000).
+    distance_range : (float, float)
+        The camera's distance above the table in the training scenes (metres).
     """
 
     scenes: int = 1000
@@ -229,6 +241,7 @@ class AxisTrainingConfig:
     match_frac: float = 0.07
     seed: int = 0
     class_weight: str | None = None
+    distance_range: tuple = DEFAULT_DISTANCE_RANGE
 
     def __post_init__(self) -> None:
         _check_training_seeds(self.first_seed, self.scenes)
@@ -247,12 +260,13 @@ def axis_truth(segments: np.ndarray, true_axes: np.ndarray, tolerance_px: float)
     return np.array([any(segment_hausdorff(s, a) <= tolerance_px for a in true_axes) for s in segments], bool)
 
 
-def collect_axis_samples(seeds, *, match_frac: float = 0.07, progress: bool = True, dictionary=None) -> Samples:
+def collect_axis_samples(seeds, *, match_frac: float = 0.07, progress: bool = True, dictionary=None,
+                         distance_range: tuple = DEFAULT_DISTANCE_RANGE) -> Samples:
     """Axis candidates of one scene per seed (folds cycle 0, 1, 2), their features and truth."""
     from .axis import AXIS_FEATURE_NAMES, axis_candidates
 
     xs, ys, ss = [], [], []
-    for scene, frame, edges, junctions, beliefs in _analysed_scenes(seeds, progress, dictionary):
+    for scene, frame, edges, junctions, beliefs in _analysed_scenes(seeds, progress, dictionary, distance_range):
         cand = axis_candidates(edges, junctions, beliefs, height=frame.height, garment_mask=frame.garment_mask)
         if len(cand) == 0:
             continue
@@ -289,7 +303,8 @@ def train_axis_model(
     from .axis import AXIS_MODEL_FILE, AxisModel
 
     samples = collect_axis_samples(range(config.first_seed, config.first_seed + config.scenes),
-                                   match_frac=config.match_frac, progress=progress, dictionary=dictionary)
+                                   match_frac=config.match_frac, progress=progress, dictionary=dictionary,
+                                   distance_range=config.distance_range)
     if len(np.unique(samples.y)) < 2:
         raise ValueError("the training scenes gave no axis candidates of both kinds")
     # the SVM sees each feature within its central 99 % (so does every later input, AxisModel.decision)
@@ -342,17 +357,21 @@ class GraphTrainingConfig:
         Apart from the dictionary's and the axis SVM's seeds: the edge features read both models.
     c : float
         Inverse regularisation of the logistic regression.
+    distance_range : (float, float)
+        The camera's distance above the table in the training scenes (metres).
     """
 
     scenes: int = 1000
     first_seed: int = 300_000
     c: float = 1.0
+    distance_range: tuple = DEFAULT_DISTANCE_RANGE
 
     def __post_init__(self) -> None:
         _check_training_seeds(self.first_seed, self.scenes)
 
 
-def collect_edge_samples(seeds, *, progress: bool = True, dictionary=None, axis_model=None):
+def collect_edge_samples(seeds, *, progress: bool = True, dictionary=None, axis_model=None,
+                         distance_range: tuple = DEFAULT_DISTANCE_RANGE):
     """Edge features, true labels and the true label pairs of junction links, one scene per seed
     (``dictionary`` and ``axis_model`` read the junctions and rank the axes; default: the shipped ones)."""
     from .axis import axis_candidates, select_axes
@@ -361,7 +380,7 @@ def collect_edge_samples(seeds, *, progress: bool = True, dictionary=None, axis_
     from .truth import match_edges
 
     xs, ys, pair_labels = [], [], []
-    for scene, frame, edges, junctions, beliefs in _analysed_scenes(seeds, progress, dictionary):
+    for scene, frame, edges, junctions, beliefs in _analysed_scenes(seeds, progress, dictionary, distance_range):
         if len(edges) == 0:
             continue
         candidates = axis_candidates(edges, junctions, beliefs, height=frame.height, garment_mask=frame.garment_mask)
@@ -390,7 +409,7 @@ def train_edge_model(config: GraphTrainingConfig = GraphTrainingConfig(), out_di
     from .graph import EDGE_MODEL_FILE, EdgeUnaryModel
 
     x, y, pairs = collect_edge_samples(range(config.first_seed, config.first_seed + config.scenes), progress=progress,
-                                       dictionary=dictionary, axis_model=axis_model)
+                                       dictionary=dictionary, axis_model=axis_model, distance_range=config.distance_range)
     scaler = StandardScaler().fit(x)
     clf = LogisticRegression(C=config.c, max_iter=2000).fit(scaler.transform(x), y)
     if list(clf.classes_) != [0, 1, 2, 3]:

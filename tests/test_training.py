@@ -9,8 +9,8 @@ import foldsense as fs
 from foldsense import ModelError
 from foldsense.dictionary import FOREST_FILES, N_LABELS, JunctionDictionary, classify_junctions, decode_label
 from foldsense.evaluate import EVAL_SEEDS, evaluate_junctions
-from foldsense.synth import make_scene
-from foldsense.training import TrainingConfig, train_dictionary
+from foldsense.synth import SceneConfig, make_scene
+from foldsense.training import AxisTrainingConfig, TrainingConfig, train_dictionary
 
 
 @pytest.fixture(scope="module")
@@ -125,3 +125,17 @@ def test_graph_temperatures_are_scored_on_training_scenes():
     assert all(0.0 <= v <= 1.0 for v in fit["axes_right"].values())
     with pytest.raises(ValueError, match="training range"):
         fit_graph_temperatures({1: range(1_000_000, 1_000_002)}, progress=False)  # evaluation seeds
+
+
+def test_training_scenes_follow_the_configs_camera_distance():
+    from foldsense.training import _analysed_scenes
+
+    config = AxisTrainingConfig(scenes=3, distance_range=(1.15, 1.25))
+    seen = 0
+    for scene, *_ in _analysed_scenes(range(config.first_seed, config.first_seed + config.scenes), False,
+                                      distance_range=config.distance_range):
+        _, distance = scene.table.normal_distance(scene.intrinsics)
+        assert 1.15 <= distance <= 1.25
+        seen += 1
+    assert seen >= 2
+    assert AxisTrainingConfig().distance_range == SceneConfig().distance_range  # the default: the generator's
