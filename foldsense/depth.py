@@ -109,6 +109,15 @@ class DepthParams:
     k_high, k_low : float
         Hysteresis thresholds in units of the smoothed table noise: a garment region must
         contain a pixel higher than ``k_high·σ`` and extends over pixels higher than ``k_low·σ``.
+    retry_k_high, retry_k_low, retry_area_ratio : float
+        The second reading of a frame: where the first mask found with ``retry_k_high`` and
+        ``retry_k_low`` (instead of ``k_high``, ``k_low``) is over ``retry_area_ratio`` times the
+        size of the first mask found with the defaults, the table is flattened around each, and
+        the reading leaving the flatter table (the lower robust sigma of its heights) is kept.
+        Chosen on training seeds (mask IoU ≥ 0.8 with the true garment, one-fold 440,000–440,149 /
+        unfolded 425,000–425,149): defaults alone 135 / 109 of 150, with the second reading 137 /
+        119, none worse by more than 0.05; always taking the lower thresholds instead, 136 / 119
+        with 7 / 1 frames worse. It is read on 10 / 27 % of those frames.
     edge_fraction : float
         A garment pixel must also reach this fraction of the highest smoothed height within
         two smoothing sigmas, which undoes the swelling of the region around thick cloth.
@@ -138,6 +147,9 @@ class DepthParams:
     rim_sigma_px: float = 4.0
     k_high: float = 3.5
     k_low: float = 2.0
+    retry_k_high: float = 2.0
+    retry_k_low: float = 1.0
+    retry_area_ratio: float = 2.0
     edge_fraction: float = 0.5
     min_high_m: float = 0.002
     min_low_m: float = 0.0008
@@ -549,11 +561,14 @@ def _segment(height: np.ndarray, valid: np.ndarray, params: DepthParams, smooth:
     return out
 
 
-def _segment_coarse(height: np.ndarray, valid: np.ndarray, params: DepthParams) -> np.ndarray:
+def _segment_coarse(height: np.ndarray, valid: np.ndarray, params: DepthParams,
+                    relaxed: DepthParams | None = None) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     """:func:`_segment` at half resolution, the mask brought back to full size.
 
     For the intermediate masks that only mark where the table is (for the band and warp fits,
     which dilate them by several pixels anyway): four times fewer pixels to smooth and label.
+    With ``relaxed`` (other thresholds), also the mask those give on the same smoothed map:
+    (mask, relaxed mask).
     """
     h, w = height.shape
     h2, w2 = h // 2, w // 2
@@ -562,11 +577,19 @@ def _segment_coarse(height: np.ndarray, valid: np.ndarray, params: DepthParams) 
     total = cv2.resize(filled, (w2, h2), interpolation=cv2.INTER_AREA)
     with np.errstate(invalid="ignore", divide="ignore"):
         small = np.where(count > 0, total / count, np.nan)
+
+    def full_size(mask: np.ndarray) -> np.ndarray:
+        full = np.zeros((h, w), bool)
+        full[: 2 * h2, : 2 * w2] = cv2.resize(mask.astype(np.uint8), (2 * w2, 2 * h2), interpolation=cv2.INTER_NEAREST) > 0
+        return full & valid
+
     half = replace(params, smoothing_sigma_px=params.smoothing_sigma_px / 2, rim_sigma_px=params.rim_sigma_px / 2)
-    mask = _segment(small, count > 0, half)
-    full = np.zeros((h, w), bool)
-    full[: 2 * h2, : 2 * w2] = cv2.resize(mask.astype(np.uint8), (2 * w2, 2 * h2), interpolation=cv2.INTER_NEAREST) > 0
-    return full & valid
+    smooth = _smooth(small, half.smoothing_sigma_px)
+    mask = full_size(_segment(small, count > 0, half, smooth=smooth))
+    if relaxed is None:
+        return mask
+    relaxed_half = replace(relaxed, smoothing_sigma_px=half.smoothing_sigma_px, rim_sigma_px=half.rim_sigma_px)
+    return mask, full_size(_segment(small, count > 0, relaxed_half, smooth=smooth))
 
 
 def _table_tails(smooth: np.ndarray, valid: np.ndarray, mask: np.ndarray, params: DepthParams, qs: tuple):
@@ -689,6 +712,44 @@ def _given_mask(mask: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     return _as_mask(arr, "the garment mask")
 
 
+def _remove_relief(height: np.ndarray, valid: np.ndarray, mask: np.ndarray, median_depth: float,
+                   params: DepthParams, given_mask: bool) -> tuple[np.ndarray, np.ndarray]:
+    """The table's bands and warp taken out of ``height`` (metres) around a first garment
+    ``mask``, and the garment found again on the flattened map: (height, mask). With
+    ``given_mask`` the mask is the caller's and stays."""
+    if params.remove_bands:
+        # band edges cross the whole image, so they show on the table above and below the
+        # garment; the garment's own edges are kept out of the estimate
+        table = valid & ~cv2.dilate(mask.astype(np.uint8), np.ones((15, 15), np.uint8)).astype(bool)
+        step = params.quantisation_step * median_depth**2
+        jump = max(params.band_jump_m, params.band_jump_steps * step)
+        for axis, orientation in ((0, "vertical"), (1, "horizontal")):
+            if params.band_orientation in (orientation, "both"):
+                profile = _band_profile(height, table, axis, jump)
+                if not profile.any():
+                    continue
+                corrected = height - (profile[None, :] if axis == 0 else profile[:, None])
+                # Keep the correction only if it makes the table flatter (when the first mask
+                # missed the garment, its own edges can pose as band edges). Between its edges
+                # the sawtooth climbs back, so both are compared after taking out a smooth
+                # surface, as the warp removal below will.
+                if _flattened_sigma(corrected, table) < _flattened_sigma(height, table):
+                    height = corrected
+    if params.remove_warp:
+        # the first pass reuses the mask found before the bands were removed: what is left of
+        # the sawtooth between its edges is a smooth slope that would hide thin cloth; the second
+        # pass sees the thin cloth the first mask missed. A given mask is the table's complement
+        # already: one pass removes the warp.
+        for final in (False, True) if not given_mask else (True,):
+            table = valid & ~cv2.dilate(mask.astype(np.uint8), np.ones((9, 9), np.uint8)).astype(bool)
+            height = height - _quadratic_surface(height, table)
+            if not given_mask:
+                mask = _segment(height, valid, params) if final else _segment_coarse(height, valid, params)
+    elif params.remove_bands and not given_mask:
+        mask = _segment(height, valid, params)
+    return height, mask
+
+
 def prepare_depth(
     depth: np.ndarray,
     /,
@@ -744,37 +805,21 @@ def prepare_depth(
     plane = fit_table_plane(metres, params=params, rng=rng)
     height = plane.height(metres, intrinsics)
 
-    mask = _segment_coarse(height, valid, params) if given is None else given
-    if params.remove_bands:
-        # band edges cross the whole image, so they show on the table above and below the
-        # garment; the garment's own edges are kept out of the estimate
-        table = valid & ~cv2.dilate(mask.astype(np.uint8), np.ones((15, 15), np.uint8)).astype(bool)
-        step = params.quantisation_step * median_depth**2
-        jump = max(params.band_jump_m, params.band_jump_steps * step)
-        for axis, orientation in ((0, "vertical"), (1, "horizontal")):
-            if params.band_orientation in (orientation, "both"):
-                profile = _band_profile(height, table, axis, jump)
-                if not profile.any():
-                    continue
-                corrected = height - (profile[None, :] if axis == 0 else profile[:, None])
-                # Keep the correction only if it makes the table flatter (when the first mask
-                # missed the garment, its own edges can pose as band edges). Between its edges
-                # the sawtooth climbs back, so both are compared after taking out a smooth
-                # surface, as the warp removal below will.
-                if _flattened_sigma(corrected, table) < _flattened_sigma(height, table):
-                    height = corrected
-    if params.remove_warp:
-        # the first pass reuses the mask found before the bands were removed: what is left of
-        # the sawtooth between its edges is a smooth slope that would hide thin cloth; the second
-        # pass sees the thin cloth the first mask missed. A given mask is the table's complement
-        # already: one pass removes the warp.
-        for final in (False, True) if given is None else (True,):
-            table = valid & ~cv2.dilate(mask.astype(np.uint8), np.ones((9, 9), np.uint8)).astype(bool)
-            height = height - _quadratic_surface(height, table)
-            if given is None:
-                mask = _segment(height, valid, params) if final else _segment_coarse(height, valid, params)
-    elif params.remove_bands and given is None:
-        mask = _segment(height, valid, params)
+    if given is not None:
+        height, mask = _remove_relief(height, valid, given, median_depth, params, True)
+    else:
+        first, relaxed = _segment_coarse(height, valid, params, replace(params, k_high=params.retry_k_high,
+                                                                         k_low=params.retry_k_low))
+        flat, mask = _remove_relief(height, valid, first, median_depth, params, False)
+        # When the table's warp and bands stand as high as thin cloth, the noise they inflate
+        # lifts the first mask's thresholds above the garment: the mask is a blob of relief and
+        # the warp fit then takes the garment's height. Lower thresholds find it (with some
+        # relief); of the two readings, the one leaving the flatter table stands.
+        if relaxed.sum() > params.retry_area_ratio * max(int(first.sum()), 1):
+            flat_b, mask_b = _remove_relief(height, valid, relaxed, median_depth, params, False)
+            if _table_noise(flat_b, valid, mask_b) < _table_noise(flat, valid, mask):
+                flat, mask = flat_b, mask_b
+        height = flat
 
     noise = _table_noise(height, valid, mask)
     area = int(mask.sum())

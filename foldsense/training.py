@@ -295,6 +295,7 @@ def train_axis_model(
     forests).
     """
     from sklearn.calibration import CalibratedClassifierCV
+    from sklearn.metrics import f1_score, make_scorer
     from sklearn.model_selection import GridSearchCV, GroupKFold
     from sklearn.pipeline import make_pipeline
     from sklearn.preprocessing import MinMaxScaler
@@ -318,7 +319,9 @@ def train_axis_model(
     # full width and a double layer P = 0.003, falling as its arrow readings grew more certain; over
     # the unit box it reads 0.86 and rises with the evidence
     pipe = make_pipeline(MinMaxScaler(), svm)
-    search = GridSearchCV(pipe, {"calibratedclassifiercv__estimator__C": list(config.c_grid)}, scoring="f1",
+    # a fold of a small training set may hold no axis: it scores F1 0 instead of a warning
+    f1 = make_scorer(f1_score, zero_division=0.0)
+    search = GridSearchCV(pipe, {"calibratedclassifiercv__estimator__C": list(config.c_grid)}, scoring=f1,
                           cv=GroupKFold(n_splits=5), n_jobs=1)
     search.fit(x, samples.y, groups=samples.seed)
     steps = search.best_estimator_.named_steps

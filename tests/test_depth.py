@@ -129,6 +129,18 @@ def test_garment_a_few_pixels_off_the_dead_band_is_analysed():
     assert (frame.garment_mask & truth).sum() / (frame.garment_mask | truth).sum() > 0.9
 
 
+def test_thin_garment_filling_a_warped_table_is_found_by_the_second_reading():
+    # training seed: an unfolded 4.4 mm towel over 40 % of the image on a table whose warp and
+    # bands stand as high; the default thresholds found no first mask and the warp fit took the
+    # towel's height (mask IoU 0.05); the lower thresholds' reading leaves the flatter table
+    scene = make_scene(425_026, n_folds=0)
+    frame = fs.prepare_depth(scene.depth)
+    truth = scene.garment_mask
+    assert (frame.garment_mask & truth).sum() / (frame.garment_mask | truth).sum() > 0.9
+    alone = fs.prepare_depth(scene.depth, params=fs.DepthParams(retry_area_ratio=np.inf)).garment_mask
+    assert (alone & truth).sum() / (alone | truth).sum() < 0.2  # the first reading alone
+
+
 def test_bad_depth_scale():
     with pytest.raises(fs.DepthValueError, match="depth_scale"):
         fs.as_depth_metres(np.ones((48, 64), np.uint16), depth_scale=0)
