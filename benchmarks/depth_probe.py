@@ -8,7 +8,9 @@ seed (seed % 3, as the axis SVM's and edge classifier's training sets do); a num
 ``--margin`` is the generator's smallest gap between the garment and the image border or dead band
 (pixels). Prints each refused frame (its error) and each frame where the garment stands less than
 three quarters as high above the table after the stage as above the fitted plane alone (the
-medians over the true garment and the table more than 7 px from it), with the mask's IoU.
+medians over the true garment and the table more than 7 px from it), with the mask's IoU; last, how
+many masks reach IoU 0.8 with the truth and in how many frames the second reading (lower first-mask
+thresholds, ``DepthParams.retry_*``) was kept.
 """
 
 from __future__ import annotations
@@ -35,7 +37,7 @@ def main() -> None:
     if args.first_seed + args.n > EVAL_SEEDS.start and args.first_seed < EVAL_SEEDS.stop:
         parser.error("use training seeds: the evaluation seeds are never probed")
     outcome: Counter = Counter()
-    lost, ratios = 0, []
+    lost, ratios, second, good = 0, [], 0, 0
     for seed in range(args.first_seed, args.first_seed + args.n):
         folds = seed % 3 if args.folds == "cycle" else int(args.folds)
         scene = make_scene(seed, n_folds=folds, margin_px=args.margin)
@@ -51,17 +53,20 @@ def main() -> None:
             print(f"{scene}: refused, {type(exc).__name__}: {exc}")
             continue
         outcome["analysed"] += 1
+        second += frame.second_reading
         step = np.nanmedian(frame.height[truth]) - np.nanmedian(frame.height[table])
         ratios.append(step / step_plane)
+        mask = frame.garment_mask
+        iou = (mask & truth).sum() / max((mask | truth).sum(), 1)
+        good += iou >= 0.8
         if step < 0.75 * step_plane:
             lost += 1
-            mask = frame.garment_mask
-            iou = (mask & truth).sum() / max((mask | truth).sum(), 1)
             print(f"{scene}: {truth.mean():.0%} of the image, {1e3 * step_plane:.2f} mm above the plane, "
                   f"{1e3 * step:.2f} mm after the stage, mask IoU {iou:.2f}")
     print(f"seeds {args.first_seed}-{args.first_seed + args.n - 1}, folds {args.folds}, margin {args.margin:g} px: "
           + ", ".join(f"{k} {v}" for k, v in outcome.most_common())
-          + f"; height kept below 3/4 in {lost}; median kept {np.median(ratios):.3f}")
+          + f"; height kept below 3/4 in {lost}; median kept {np.median(ratios):.3f}; mask IoU >= 0.8 in {good}; "
+          f"the second reading kept in {second}")
 
 
 if __name__ == "__main__":

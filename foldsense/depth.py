@@ -805,6 +805,7 @@ def prepare_depth(
     plane = fit_table_plane(metres, params=params, rng=rng)
     height = plane.height(metres, intrinsics)
 
+    second = False
     if given is not None:
         height, mask = _remove_relief(height, valid, given, median_depth, params, True)
     else:
@@ -818,7 +819,7 @@ def prepare_depth(
         if relaxed.sum() > params.retry_area_ratio * max(int(first.sum()), 1):
             flat_b, mask_b = _remove_relief(height, valid, relaxed, median_depth, params, False)
             if _table_noise(flat_b, valid, mask_b) < _table_noise(flat, valid, mask):
-                flat, mask = flat_b, mask_b
+                flat, mask, second = flat_b, mask_b, True
         height = flat
 
     noise = _table_noise(height, valid, mask)
@@ -856,4 +857,5 @@ def prepare_depth(
         noise_sigma=noise,
         garment_mask=readonly(mask),
         intrinsics=intrinsics,
+        second_reading=second,
     )

@@ -165,6 +165,10 @@ class DepthFrame:
         The garment: the largest connected region standing above the table.
     intrinsics : Intrinsics
         The camera used to turn inverse depth into metric height.
+    second_reading : bool
+        The mask and heights are the depth stage's second reading of the frame, from the lower
+        first-mask thresholds (:class:`~foldsense.depth.DepthParams`' ``retry_*``), which left
+        the flatter table.
     """
 
     depth: np.ndarray
@@ -174,6 +178,7 @@ class DepthFrame:
     noise_sigma: float
     garment_mask: np.ndarray
     intrinsics: Intrinsics = KINECT
+    second_reading: bool = False
 
     @property
     def shape(self) -> tuple[int, int]:

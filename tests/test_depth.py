@@ -137,8 +137,10 @@ def test_thin_garment_filling_a_warped_table_is_found_by_the_second_reading():
     frame = fs.prepare_depth(scene.depth)
     truth = scene.garment_mask
     assert (frame.garment_mask & truth).sum() / (frame.garment_mask | truth).sum() > 0.9
-    alone = fs.prepare_depth(scene.depth, params=fs.DepthParams(retry_area_ratio=np.inf)).garment_mask
-    assert (alone & truth).sum() / (alone | truth).sum() < 0.2  # the first reading alone
+    assert frame.second_reading
+    alone = fs.prepare_depth(scene.depth, params=fs.DepthParams(retry_area_ratio=np.inf))
+    assert not alone.second_reading
+    assert (alone.garment_mask & truth).sum() / (alone.garment_mask | truth).sum() < 0.2  # the first reading alone
 
 
 def test_bad_depth_scale():
