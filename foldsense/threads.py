@@ -1,10 +1,10 @@
 """Single-threaded BLAS while :func:`foldsense.analyze` runs.
 
 Every matrix product of the pipeline is small (a few thousand rows by three to six columns), and
-OpenBLAS's worker threads cost more than they bring there: on the 2-core machine of
-2026-12-18, with a second process busy, one 1500 × 3 by 3 × 256 product took 1.96 ms with
-numpy's default two threads and 0.21 ms with one, and ``analyze`` ran 1.2–1.7 times slower
-(``benchmarks/bench_analyze.py`` with and without ``OPENBLAS_NUM_THREADS=1``). OpenCV's own
+OpenBLAS's worker threads cost more than they bring there: on the 2-core machine of 2026-12-18,
+with a second process busy, one 1500 × 3 by 3 × 256 product took 1.96 ms with numpy's default two
+threads and 0.21 ms with one; ``analyze`` (dfs), the limit alternated within one process over
+3 × 30 held-out frames, 74.4 ms median with two threads against 70.4 ms with one. OpenCV's own
 threads were no slower than one (left alone).
 """
 
