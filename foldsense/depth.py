@@ -713,10 +713,11 @@ def _given_mask(mask: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
 
 
 def _remove_relief(height: np.ndarray, valid: np.ndarray, mask: np.ndarray, median_depth: float,
-                   params: DepthParams, given_mask: bool) -> tuple[np.ndarray, np.ndarray]:
+                   params: DepthParams, given_mask: bool) -> tuple[np.ndarray, np.ndarray, float]:
     """The table's bands and warp taken out of ``height`` (metres) around a first garment
-    ``mask``, and the garment found again on the flattened map: (height, mask). With
-    ``given_mask`` the mask is the caller's and stays."""
+    ``mask``, and the garment found again on the flattened map: (height, mask, the table's noise
+    sigma off that mask, :func:`_table_noise`). With ``given_mask`` the mask is the caller's and
+    stays."""
     if params.remove_bands:
         # band edges cross the whole image, so they show on the table above and below the
         # garment; the garment's own edges are kept out of the estimate
@@ -747,7 +748,7 @@ def _remove_relief(height: np.ndarray, valid: np.ndarray, mask: np.ndarray, medi
                 mask = _segment(height, valid, params) if final else _segment_coarse(height, valid, params)
     elif params.remove_bands and not given_mask:
         mask = _segment(height, valid, params)
-    return height, mask
+    return height, mask, _table_noise(height, valid, mask)
 
 
 def prepare_depth(
@@ -807,22 +808,21 @@ def prepare_depth(
 
     second = False
     if given is not None:
-        height, mask = _remove_relief(height, valid, given, median_depth, params, True)
+        height, mask, noise = _remove_relief(height, valid, given, median_depth, params, True)
     else:
         first, relaxed = _segment_coarse(height, valid, params, replace(params, k_high=params.retry_k_high,
                                                                          k_low=params.retry_k_low))
-        flat, mask = _remove_relief(height, valid, first, median_depth, params, False)
+        flat, mask, noise = _remove_relief(height, valid, first, median_depth, params, False)
         # When the table's warp and bands stand as high as thin cloth, the noise they inflate
         # lifts the first mask's thresholds above the garment: the mask is a blob of relief and
         # the warp fit then takes the garment's height. Lower thresholds find it (with some
         # relief); of the two readings, the one leaving the flatter table stands.
         if relaxed.sum() > params.retry_area_ratio * max(int(first.sum()), 1):
-            flat_b, mask_b = _remove_relief(height, valid, relaxed, median_depth, params, False)
-            if _table_noise(flat_b, valid, mask_b) < _table_noise(flat, valid, mask):
-                flat, mask, second = flat_b, mask_b, True
+            flat_b, mask_b, noise_b = _remove_relief(height, valid, relaxed, median_depth, params, False)
+            if noise_b < noise:
+                flat, mask, noise, second = flat_b, mask_b, noise_b, True
         height = flat
 
-    noise = _table_noise(height, valid, mask)
     area = int(mask.sum())
     if area < params.min_garment_area_px:
         found = "the garment mask passed in has" if given is not None else "the largest raised region has"
