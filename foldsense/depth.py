@@ -115,9 +115,10 @@ class DepthParams:
         size of the first mask found with the defaults, the table is flattened around each, and
         the reading leaving the flatter table (the lower robust sigma of its heights) is kept.
         Chosen on training seeds (mask IoU ≥ 0.8 with the true garment, one-fold 440,000–440,149 /
-        unfolded 425,000–425,149): defaults alone 135 / 109 of 150, with the second reading 137 /
-        119, none worse by more than 0.05; always taking the lower thresholds instead, 136 / 119
-        with 7 / 1 frames worse. It is read on 10 / 27 % of those frames.
+        unfolded 425,000–425,149): the first reading alone 136 / 109 of 150, with the second 138 /
+        119, none worse by more than 0.05; it runs on 10 / 27 % of those frames and is kept on 9 /
+        25. In a replica of the stage (without the border retry; the first reading 135 / 109),
+        always taking the lower thresholds instead gave 136 / 119 with 7 / 1 frames worse.
     edge_fraction : float
         A garment pixel must also reach this fraction of the highest smoothed height within
         two smoothing sigmas, which undoes the swelling of the region around thick cloth.
