@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from .axis import Axes, AxisModel, axis_candidates, lengthen_axis, select_axes
-from .depth import DEPTH_SCALE_MM, prepare_depth
+from .depth import DEPTH_SCALE_MM, DepthParams, prepare_depth
 from .dictionary import JunctionBeliefs, JunctionDictionary, classify_junctions
 from .edges import EdgeParams, Edges, detect_edges
 from .errors import MethodError
@@ -145,6 +145,7 @@ def analyze(
     depth_scale: float = DEPTH_SCALE_MM,
     dictionary: JunctionDictionary | None = None,
     axis_model: AxisModel | None = None,
+    depth_params: DepthParams = DepthParams(),
     edge_params: EdgeParams = EdgeParams(),
     junction_params: JunctionParams = JunctionParams(),
     search_params: SearchParams = SearchParams(),
@@ -172,8 +173,9 @@ def analyze(
         Integer units per metre.
     dictionary, axis_model
         The trained models; default: those shipped with the package.
-    edge_params, junction_params, search_params
-        Thresholds of the stages.
+    depth_params, edge_params, junction_params, search_params
+        Thresholds of the stages: e.g. ``DepthParams(band_orientation="horizontal")`` for a
+        sensor whose bands run along the rows.
     garment_mask : (H, W) bool or integer array, optional
         The garment's pixels (non-zero = garment) if known from elsewhere — a segmentation of a
         registered colour image, or the ground truth for an ablation; it replaces the depth
@@ -210,7 +212,8 @@ def analyze(
         times[name] = 1e3 * (now - last)
         last = now
 
-    frame = prepare_depth(depth, intrinsics=intrinsics, depth_scale=depth_scale, garment_mask=garment_mask)
+    frame = prepare_depth(depth, params=depth_params, intrinsics=intrinsics, depth_scale=depth_scale,
+                          garment_mask=garment_mask)
     tick("depth")
     edges = detect_edges(frame, edge_params)
     tick("edges")

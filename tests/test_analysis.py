@@ -119,6 +119,19 @@ def test_bad_input_through_analyze(scene_one_fold):
         fs.analyze(np.zeros((480, 640, 3)))
 
 
+def test_depth_params_reach_the_depth_stage(scene_one_fold):
+    from foldsense.synth import SceneConfig, SensorModel
+
+    with pytest.raises(fs.NoGarmentError, match="need 10000000"):
+        fs.analyze(scene_one_fold.depth, depth_params=fs.DepthParams(min_garment_area_px=10_000_000))
+    # a sensor whose bands run along the rows: told so, the depth stage flattens the table more
+    scene = make_scene(101, SceneConfig(n_folds=1, thickness_range=(0.003, 0.010),
+                                        sensor=replace(SensorModel(), band_orientation="horizontal")))
+    default = fs.analyze(scene.depth, n_folds=1, method="dfs")
+    told = fs.analyze(scene.depth, n_folds=1, method="dfs", depth_params=fs.DepthParams(band_orientation="horizontal"))
+    assert told.frame.noise_sigma < 0.97 * default.frame.noise_sigma  # measured 1.85 against 1.95 mm
+
+
 def test_analyze_command(tmp_path, scene_one_fold, capsys):
     path = tmp_path / "frame.npy"
     np.save(path, scene_one_fold.depth)
