@@ -77,6 +77,10 @@ def build_parser() -> argparse.ArgumentParser:
     analyze.add_argument("--folds", type=int, default=None, help="number of folds if known (default: unknown)")
     analyze.add_argument("--method", default="graph", help="inference method: graph (default) or dfs")
     analyze.add_argument("--depth-scale", type=float, default=1000.0, help="integer units per metre (1000 = mm, 5000 = TUM)")
+    analyze.add_argument("--intrinsics", type=float, nargs=4, metavar=("FX", "FY", "CX", "CY"), default=None,
+                         help="the depth camera's pinhole intrinsics in pixels (default: a Kinect's 525 525 319.5 239.5)")
+    analyze.add_argument("--bands", choices=("vertical", "horizontal", "both", "none"), default="vertical",
+                         help="which way the sensor's depth bands run, for the depth stage to remove (default vertical)")
     analyze.add_argument("--out", type=Path, default=None, help="overlay picture (PNG)")
     analyze.add_argument("--json", type=Path, default=None, help="result as JSON")
     analyze.add_argument("--mask", type=Path, default=None,
@@ -154,11 +158,18 @@ def main(argv: list[str] | None = None) -> int:
 
             from . import plot
             from .analysis import analyze
-            from .depth import load_depth, load_mask
+            from .depth import DepthParams, load_depth, load_mask
+            from .types import KINECT, Intrinsics
 
             mask = None if args.mask is None else load_mask(args.mask)
-            result = analyze(load_depth(args.depth_file, depth_scale=args.depth_scale), n_folds=args.folds,
-                             method=args.method, depth_scale=args.depth_scale, garment_mask=mask)
+            depth = load_depth(args.depth_file, depth_scale=args.depth_scale)
+            intrinsics = KINECT
+            if args.intrinsics is not None:
+                fx, fy, cx, cy = args.intrinsics
+                intrinsics = Intrinsics(fx=fx, fy=fy, cx=cx, cy=cy, width=depth.shape[1], height=depth.shape[0])
+            result = analyze(depth, n_folds=args.folds, method=args.method, depth_scale=args.depth_scale,
+                             garment_mask=mask, intrinsics=intrinsics,
+                             depth_params=DepthParams(band_orientation=args.bands))
             if args.out is not None:
                 plot.write_png(args.out, plot.analysis_overlay(result))
             if args.json is not None:

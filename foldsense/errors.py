@@ -19,6 +19,7 @@ __all__ = [
     "GarmentTouchesBorderError",
     "DepthFileError",
     "GarmentMaskError",
+    "IntrinsicsError",
     "ModelError",
     "SpecError",
     "MethodError",
@@ -67,6 +68,11 @@ class DepthFileError(InputError):
 
 class GarmentMaskError(InputError):
     """A garment mask passed in is unusable: not a 2-D boolean or integer image of the depth's shape."""
+
+
+class IntrinsicsError(InputError):
+    """Camera intrinsics that no pinhole camera has: a focal length that is not positive and
+    finite, a principal point that is not finite, or an image size below one pixel."""
 
 
 class ModelError(FoldsenseError):

@@ -15,6 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .errors import IntrinsicsError
+
 __all__ = ["Label", "Intrinsics", "KINECT", "TablePlane", "DepthFrame", "readonly"]
 
 
@@ -57,6 +59,14 @@ class Intrinsics:
     cy: float = 239.5
     width: int = 640
     height: int = 480
+
+    def __post_init__(self) -> None:
+        if not all(np.isfinite(v) and v > 0 for v in (self.fx, self.fy)):
+            raise IntrinsicsError(f"focal lengths must be positive and finite (pixels), got fx={self.fx}, fy={self.fy}")
+        if not (np.isfinite(self.cx) and np.isfinite(self.cy)):
+            raise IntrinsicsError(f"the principal point must be finite (pixels), got cx={self.cx}, cy={self.cy}")
+        if not (self.width >= 1 and self.height >= 1):
+            raise IntrinsicsError(f"the image size must be at least 1x1 pixels, got {self.width}x{self.height}")
 
     def rays(self) -> np.ndarray:
         """Viewing rays ``((x - cx) / fx, (y - cy) / fy, 1)`` of every pixel, shape (H, W, 3)."""

@@ -147,6 +147,32 @@ def test_analyze_command(tmp_path, scene_one_fold, capsys):
     assert not (tmp_path / "never.json").exists()
 
 
+def test_analyze_command_with_intrinsics_and_bands(tmp_path, scene_one_fold, capsys):
+    path = tmp_path / "frame.npy"
+    np.save(path, scene_one_fold.depth)
+    k = scene_one_fold.intrinsics
+    js = tmp_path / "result.json"
+    args = ["analyze", str(path), "--folds", "1", "--method", "dfs", "--json", str(js)]
+    assert main(args + ["--intrinsics", str(k.fx), str(k.fy), str(k.cx), str(k.cy), "--bands", "vertical"]) == 0
+    expected = fs.analyze(scene_one_fold.depth, n_folds=1, method="dfs", intrinsics=k)
+    assert json.loads(js.read_text())["axes"] == [[list(end) for end in axis] for axis in expected.axes]
+    assert main(args + ["--bands", "none"]) == 0
+    none = fs.analyze(scene_one_fold.depth, n_folds=1, method="dfs", depth_params=fs.DepthParams(band_orientation="none"))
+    assert json.loads(js.read_text())["axes"] == [[list(end) for end in axis] for axis in none.axes]
+    capsys.readouterr()
+    assert main(args[:2] + ["--intrinsics", "0", "525", "319.5", "239.5"]) == 2
+    assert "focal lengths" in capsys.readouterr().err
+
+
+def test_intrinsics_are_checked():
+    with pytest.raises(fs.IntrinsicsError, match="focal"):
+        fs.Intrinsics(fx=-1.0)
+    with pytest.raises(fs.IntrinsicsError, match="principal point"):
+        fs.Intrinsics(cx=float("nan"))
+    with pytest.raises(ValueError, match="image size"):  # an InputError, so a ValueError too
+        fs.Intrinsics(width=0)
+
+
 def test_graph_method_contract(scene_one_fold):
     res = fs.analyze(scene_one_fold.depth, n_folds=1, method="graph", graph="full")
     assert res.method == "graph" and len(res.axes) == 1
