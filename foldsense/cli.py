@@ -97,6 +97,8 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate.add_argument("--unknown-folds", action="store_true", help="pipeline: do not tell analyze the fold count")
     evaluate.add_argument("--true-mask", action="store_true",
                           help="pipeline: give analyze each scene's true garment mask (an ablation of the segmentation)")
+    evaluate.add_argument("--distance", type=float, nargs=2, metavar=("MIN", "MAX"), default=None,
+                          help="pipeline: the camera's distance above the table in metres (default the generator's 0.7-1.0)")
     evaluate.add_argument("--hard", action="store_true",
                           help="pipeline: the hard scenes (thin fabric 1.5-3 mm, heavy wrinkles, x2 sensor noise, "
                                "10%% missing pixels)")
@@ -188,6 +190,14 @@ def main(argv: list[str] | None = None) -> int:
 
                 methods = tuple(m.strip() for m in args.method.split(",") if m.strip())
                 config = hard_config(args.folds) if args.hard else None
+                if args.distance is not None:
+                    from dataclasses import replace
+
+                    from .synth import SceneConfig
+
+                    config = replace(config or SceneConfig(n_folds=args.folds), distance_range=tuple(args.distance))
+                    low, high = config.distance_range
+                    print(f"Cameras {low:.2f}-{high:.2f} m above the table.\n")
                 reports = evaluate_methods(args.n, methods=methods, n_folds=args.folds, unknown_folds=args.unknown_folds,
                                            config=config, true_mask=args.true_mask)
                 for report in reports.values():

@@ -66,6 +66,26 @@ def test_bad_input_exits_with_status_2(tmp_path, capsys):
     assert "unknown depth file type" in capsys.readouterr().err
 
 
+def test_evaluate_pipeline_at_another_camera_distance(monkeypatch, capsys):
+    import foldsense.evaluate as evaluate
+
+    drawn = []
+
+    def recording(seed, config):
+        drawn.append(config.distance_range)
+        return make_scene(seed, config)
+
+    make_scene = evaluate.make_scene
+    monkeypatch.setattr(evaluate, "make_scene", recording)
+    assert cli.main(["evaluate", "pipeline", "--n", "1", "--folds", "1", "--method", "dfs", "--distance", "1.1", "1.2"]) == 0
+    assert drawn == [(1.1, 1.2)]
+    out = capsys.readouterr().out
+    assert "Cameras 1.10-1.20 m above the table." in out and "Table 3" in out
+    drawn.clear()
+    assert cli.main(["evaluate", "pipeline", "--n", "1", "--folds", "1", "--method", "dfs", "--hard", "--distance", "1.1", "1.2"]) == 0
+    assert drawn == [(1.1, 1.2)]  # the hard scenes, seen from further away
+
+
 def test_module_entry_point():
     import subprocess
     import sys
