@@ -57,7 +57,16 @@ class EdgeParams:
         Clusters with fewer edge pixels are noise.
     dp_epsilon_frac, dp_epsilon_min_px : float
         Douglas–Peucker tolerance: this fraction of the garment's horizontal extent ``max_dx``,
-        but at least ``dp_epsilon_min_px``.
+        but at least ``dp_epsilon_min_px``. The floor matters for garments under ~375 px wide
+        (far cameras, small garments): at 2 px the sensor's jitter along a cloth edge cut the
+        outline into runs of short segments (median outline edge 17.5 px at 1.0–1.3 m against
+        37.8 px at 0.7–1.0 m, training seeds 477,000–477,039), each corner another way to start
+        or end an axis. Read through the shipped models of the time (dfs, training seeds), 2 → 3
+        px took the one-fold axes from 65 to 72 of 100 at 1.0–1.3 m (477,000–; flaps 39 → 44),
+        86 → 89 (400,000–) and 94 → 93 (440,000–) of 100 at the default distances, two folds
+        both right 80 → 85 of 100 (411,000–), an unknown count's one-fold exact sets 66 → 69 of
+        100 (420,100–) and unfolded garments without an axis 137 → 138 of 150 (425,000–); 4 px
+        read 70 / 94 at 477,000– / 440,000–.
     min_length_frac, min_length_px : float
         The paper's l_min: shorter segments are dropped (fraction of ``max_dx``, floor in px).
     side_width_px : float
@@ -79,7 +88,7 @@ class EdgeParams:
     dbscan_min_samples: int = 2
     min_cluster_px: int = 8
     dp_epsilon_frac: float = 0.008
-    dp_epsilon_min_px: float = 2.0
+    dp_epsilon_min_px: float = 3.0
     min_length_frac: float = 0.03
     min_length_px: float = 8.0
     side_width_px: float = 10.0
