@@ -66,7 +66,10 @@ class EdgeParams:
         86 → 89 (400,000–) and 94 → 93 (440,000–) of 100 at the default distances, two folds
         both right 80 → 85 of 100 (411,000–), an unknown count's one-fold exact sets 66 → 69 of
         100 (420,100–) and unfolded garments without an axis 137 → 138 of 150 (425,000–); 4 px
-        read 70 / 94 at 477,000– / 440,000–.
+        read 70 / 94 at 477,000– / 440,000–. With the four models retrained on 3 px (dfs / graph,
+        against 2 px and the models before): 440,000– axes 139 / 140 → 139 / 139 of 150, flaps
+        81 / 87 → 84 / 89; two folds both 80 / 80 → 84 / 84; the unknown count's one fold 66 / 62 →
+        68 / 66; 477,000– 65 / 64 → 70 / 70; unfolded 137 / 137 → 134 / 135 of 150.
     min_length_frac, min_length_px : float
         The paper's l_min: shorter segments are dropped (fraction of ``max_dx``, floor in px).
     side_width_px : float
