@@ -8,6 +8,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from . import __version__
+from .depth import BAND_ORIENTATIONS, DepthParams
 from .errors import FoldsenseError
 
 __all__ = ["main", "build_parser", "write_scenes"]
@@ -79,8 +80,9 @@ def build_parser() -> argparse.ArgumentParser:
     analyze.add_argument("--depth-scale", type=float, default=1000.0, help="integer units per metre (1000 = mm, 5000 = TUM)")
     analyze.add_argument("--intrinsics", type=float, nargs=4, metavar=("FX", "FY", "CX", "CY"), default=None,
                          help="the depth camera's pinhole intrinsics in pixels (default: a Kinect's 525 525 319.5 239.5)")
-    analyze.add_argument("--bands", choices=("vertical", "horizontal", "both", "none"), default="vertical",
-                         help="which way the sensor's depth bands run, for the depth stage to remove (default vertical)")
+    analyze.add_argument("--bands", choices=BAND_ORIENTATIONS, default=DepthParams().band_orientation,
+                         help="which way the sensor's depth bands run, for the depth stage to remove "
+                              f"(default {DepthParams().band_orientation})")
     analyze.add_argument("--out", type=Path, default=None, help="overlay picture (PNG)")
     analyze.add_argument("--json", type=Path, default=None, help="result as JSON")
     analyze.add_argument("--mask", type=Path, default=None,
@@ -160,7 +162,7 @@ def main(argv: list[str] | None = None) -> int:
 
             from . import plot
             from .analysis import analyze
-            from .depth import DepthParams, load_depth, load_mask
+            from .depth import load_depth, load_mask
             from .types import KINECT, Intrinsics
 
             mask = None if args.mask is None else load_mask(args.mask)

@@ -52,6 +52,7 @@ __all__ = [
     "prepare_depth",
     "DEPTH_SCALE_MM",
     "DEPTH_SCALE_TUM",
+    "BAND_ORIENTATIONS",
 ]
 
 logger = logging.getLogger(__name__)
@@ -158,11 +159,11 @@ class DepthParams:
     max_border_contact: float = 0.05
 
     def __post_init__(self) -> None:
-        if self.band_orientation not in _BAND_ORIENTATIONS:
-            raise ValueError(f"band_orientation must be one of {_BAND_ORIENTATIONS}, got {self.band_orientation!r}")
+        if self.band_orientation not in BAND_ORIENTATIONS:
+            raise ValueError(f"band_orientation must be one of {BAND_ORIENTATIONS}, got {self.band_orientation!r}")
 
 
-_BAND_ORIENTATIONS = ("vertical", "horizontal", "both", "none")
+BAND_ORIENTATIONS = ("vertical", "horizontal", "both", "none")
 
 
 def as_depth_metres(depth: np.ndarray, /, *, depth_scale: float = DEPTH_SCALE_MM) -> np.ndarray:
