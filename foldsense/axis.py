@@ -12,6 +12,13 @@ again). An **axis candidate** is a run of consecutive outline edges that
 The paper states rules 1–2 as "arrow-1 or L" / "arrow-2 or L" with the axis drawn horizontally;
 here the orientation of the edges (the garment on their left) fixes which end is which, and the
 arrow's own reading names its axis edge, so the rule holds whatever the chirality convention.
+Two readings are looser than the paper's, because its inputs are noisier here than its rules
+assume: an arrow naming the *other* edge as its axis bounds a run as an L would (and adds no arrow
+to its features), and every corner leaving an edge is followed, not only the nearest (a fragment
+beside the outline makes a second corner). Both together, with the SVM retrained, on training
+seeds (dfs / graph): an unknown count's one-fold exact sets 68 / 66 → 72 / 70 of 100 (420,100–),
+one fold at 1.0–1.3 m 70 / 70 → 72 / 72 (477,000–), the known-count rows as they were (±1), and
+unfolded garments without an axis 134 / 135 → 130 / 134 of 150 (425,000–): the one row that lost.
 Candidates are ranked by an SVM (polynomial kernel of degree 5, (γ⟨x, y⟩ + 1)^5, Platt probabilities) on the
 paper's four features and six more (:data:`AXIS_FEATURE_NAMES`). With a known number of folds k
 the top k are taken; with an unknown number every candidate is classified on its own. A candidate
@@ -282,6 +289,7 @@ def axis_candidates(
     height: np.ndarray | None = None,
     garment_mask: np.ndarray | None = None,
     max_run: int = 8,
+    max_candidates: int = 2000,
 ) -> AxisCandidates:
     """Axis candidates by the rules of Sect. 5.1, and their SVM features.
 
@@ -297,18 +305,25 @@ def axis_candidates(
         shipped SVM was not trained on.
     max_run : int
         Longest run of outline edges one candidate may span.
+    max_candidates : int
+        No run is started or lengthened once this many are found (a guard for frames whose
+        outline breaks into many fragments; a 640×480 frame of the training seeds has ~30).
     """
     reading = read_corners(edges, junctions, beliefs)
     corners = junctions.corners
-    succ = outline_successors(edges, junctions)
     arrow, ell, eye = CORNER_TYPES.index("arrow"), CORNER_TYPES.index("L"), CORNER_TYPES.index("I")
     passable = np.isin(reading.kind, [CORNER_TYPES.index("T"), CORNER_TYPES.index("I")])
-
-    def may_start(c: int, first: int) -> bool:
-        return reading.kind[c] in (ell, eye) or (reading.kind[c] == arrow and reading.axis_edge[c] == first)
-
-    def may_end(c: int, last: int) -> bool:
-        return reading.kind[c] in (ell, eye) or (reading.kind[c] == arrow and reading.axis_edge[c] == last)
+    # An arrow whose reading names its other edge as the axis may still start or end a run: read
+    # as an L corner then (it adds no arrow to the run's features). On far frames the outline
+    # forest misreads the fold's own arrow so (training seed 477,065: p = 0.78 for the wrong edge).
+    may_bound = np.isin(reading.kind, [ell, eye, arrow])
+    # Every corner leaving an outline edge is followed, nearest first: a short fragment along the
+    # outline makes a second corner whose gap can be the smaller one (seed 477,045: the fold's
+    # edge turns into a 10 px jog instead of running straight on).
+    gap = np.hypot(*(edges.segments[corners[:, 0], 1] - edges.segments[corners[:, 1], 0]).T) if len(corners) else np.zeros(0)
+    leaving: dict[int, list[int]] = {}
+    for k in np.argsort(gap, kind="stable"):
+        leaving.setdefault(int(corners[k, 0]), []).append(int(k))
 
     # an outline edge no corner leads into (a gap in the outline) may start a run, one no corner
     # leaves may end it: a missed junction is more likely than a missing axis
@@ -317,23 +332,22 @@ def axis_candidates(
     openings = [(-1, int(i)) for i in np.flatnonzero(edges.outline & ~has_pred)]
     runs, starts, ends, segs = [], [], [], []
     for s, first in [(int(k), int(corners[k, 1])) for k in range(len(corners))] + openings:
-        if s >= 0 and not may_start(s, first):
+        if s >= 0 and not may_bound[s]:
             continue
         start_tip = reading.tip[s] if s >= 0 else edges.segments[first, 0]
-        run = [first]
-        while len(run) <= max_run:
-            c = int(succ[run[-1]])
-            if c < 0 or may_end(c, run[-1]):
-                runs.append(tuple(run))
-                starts.append(s)
-                ends.append(c)
-                segs.append([start_tip, reading.tip[c] if c >= 0 else edges.segments[run[-1], 1]])
-            if c < 0:
-                break
-            nxt = int(corners[c, 1])
-            if not passable[c] or nxt in run:
-                break
-            run.append(nxt)
+        frontier = [[first]]  # runs one edge longer each round (shortest first, as before branching)
+        while frontier and len(runs) < max_candidates:
+            grown = []
+            for run in frontier:
+                for c in leaving.get(run[-1], [-1]):
+                    if c < 0 or may_bound[c]:
+                        runs.append(tuple(run))
+                        starts.append(s)
+                        ends.append(c)
+                        segs.append([start_tip, reading.tip[c] if c >= 0 else edges.segments[run[-1], 1]])
+                    if c >= 0 and passable[c] and len(run) < max_run and int(corners[c, 1]) not in run:
+                        grown.append(run + [int(corners[c, 1])])
+            frontier = grown
     starts_a, ends_a = np.asarray(starts, np.int64), np.asarray(ends, np.int64)
     segment = np.asarray(segs, float).reshape(-1, 2, 2)
     features = _axis_features(edges, reading, runs, starts_a, ends_a, segment)
@@ -347,8 +361,10 @@ def _axis_features(edges, reading, runs, starts, ends, segment) -> np.ndarray:
         return np.zeros((0, len(AXIS_FEATURE_NAMES)))
     arrow = CORNER_TYPES.index("arrow")
     kind = np.append(reading.kind, -1)  # index -1 (an open end) reads the sentinel
-    is_arrow_start = kind[starts] == arrow
-    is_arrow_end = kind[ends] == arrow
+    named = np.append(reading.axis_edge, -1)
+    # an arrow counts at a run's end only when it names the run's own edge as the axis
+    is_arrow_start = (kind[starts] == arrow) & (named[starts] == np.array([r[0] for r in runs]))
+    is_arrow_end = (kind[ends] == arrow) & (named[ends] == np.array([r[-1] for r in runs]))
     n_ar = is_arrow_start.astype(float) + is_arrow_end
     step = edges.step
     length = edges.length

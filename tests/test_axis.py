@@ -133,11 +133,11 @@ def test_a_straight_corner_is_passed_and_may_end_a_run():
     np.testing.assert_allclose(cand.segment[cand.edges.index((1, 2))], [D, C])
 
 
-def test_an_arrow_starts_a_candidate_only_on_the_edge_it_names_as_axis():
+def test_an_arrow_counts_at_a_candidates_end_only_on_the_edge_it_names_as_axis():
     # corner 3 (edge 3 → edge 0, at A) with an interior edge 4 leaving A into the garment
     segs = RECT + [[A, (40, 30)]]
     arrow1 = JUNCTION_CLASSES.index("arrow-1")
-    for axis_position, starts in ((1, True), (0, False)):
+    for axis_position, named in ((1, True), (0, False)):
         # the triad (3, 0, 4); arrow-1's canonical first edge (the axis) at triad position p has
         # rotation (0 - p) mod 3 as read from the triad's first edge
         label = int(ordering_label(arrow1, (0 - axis_position) % 3))
@@ -145,10 +145,27 @@ def test_an_arrow_starts_a_candidate_only_on_the_edge_it_names_as_axis():
         cand = axis_candidates(_edges(segs, [True] * 4 + [False]), j, _beliefs([label]))
         assert cand.corners.kind[3] == CORNER_TYPES.index("arrow")
         assert cand.corners.axis_edge[3] == [3, 0, 4][axis_position]
-        assert ((0,) in cand.edges) is starts
-        if starts:
-            n_ar = cand.features[cand.edges.index((0,)), AXIS_FEATURE_NAMES.index("N_ar")]
-            assert n_ar == 1.0
+        # edge 0 starts a candidate either way; naming the other edge, the arrow reads as an L
+        n_ar = cand.features[cand.edges.index((0,)), AXIS_FEATURE_NAMES.index("N_ar")]
+        p_ar = cand.features[cand.edges.index((0,)), AXIS_FEATURE_NAMES.index("P_ar")]
+        assert (n_ar, p_ar) == ((1.0, 1.0) if named else (0.0, 0.0))
+        # edge 3 ends at the arrow: it counts there only when the arrow names edge 3
+        n_ar_3 = cand.features[cand.edges.index((3,)), AXIS_FEATURE_NAMES.index("N_ar")]
+        assert n_ar_3 == (0.0 if named else 1.0)
+
+
+def test_every_corner_leaving_an_edge_is_followed():
+    # D → C broken at M, with a short fragment M → N beside the outline whose corner from D → M
+    # is nearer than the outline's own continuation M' → C: both runs are candidates
+    m, m2, n = (50, 60), (51, 60), (52, 62)
+    segs = [[A, D], [D, m], [m2, C], [C, B], [B, A], [m, n]]
+    corners = [[0, 1], [1, 5], [1, 2], [2, 3], [3, 4], [4, 0]]
+    cand = axis_candidates(_edges(segs, [True] * 6), _junctions(corners), _beliefs([]))
+    assert cand.corners.kind[2] == CORNER_TYPES.index("I")  # D → M → C runs straight on
+    assert (1, 2) in cand.edges  # through the farther corner
+    np.testing.assert_allclose(cand.segment[cand.edges.index((1, 2))], [D, C])
+    assert (1, 5) not in cand.edges  # the fragment's corner (L) ends the run at edge 1
+    assert (1,) in cand.edges
 
 
 def test_hausdorff_of_segments():
