@@ -168,6 +168,15 @@ def test_every_corner_leaving_an_edge_is_followed():
     assert (1,) in cand.edges
 
 
+def test_the_candidate_guard_stops_starting_and_lengthening_runs():
+    # the rectangle's four L corners start four runs of one edge; with the guard at 2, the first
+    # two starts are followed and no more
+    full = axis_candidates(_edges(RECT, [True] * 4), _junctions(RECT_CORNERS), _beliefs([]))
+    capped = axis_candidates(_edges(RECT, [True] * 4), _junctions(RECT_CORNERS), _beliefs([]), max_candidates=2)
+    assert len(full) == 4 and len(capped) == 2
+    assert set(capped.edges) <= set(full.edges)
+
+
 def test_hausdorff_of_segments():
     assert segment_hausdorff([(0, 0), (10, 0)], [(0, 0), (10, 0)]) == 0.0
     assert segment_hausdorff([(0, 0), (10, 0)], [(10, 0), (0, 0)]) == 0.0  # direction does not matter
