@@ -5,14 +5,14 @@ no interior edge it is an **L** or an **I** by its angle; with one or more, the 
 reading of the outline forest among its triads (arrow, T, or L/I + noise, which are an L or I
 again). An **axis candidate** is a run of consecutive outline edges that
 
-1. starts at a corner read as an arrow whose axis edge is the run's first edge, or an L;
-2. ends at a corner read as an arrow whose axis edge is the run's last edge, or an L;
+1. starts at a corner read as an arrow whose axis edge is the run's first edge, or an L (or I);
+2. ends at a corner read as an arrow whose axis edge is the run's last edge, or an L (or I);
 3. passes only T or I corners in between.
 
 The paper states rules 1–2 as "arrow-1 or L" / "arrow-2 or L" with the axis drawn horizontally;
 here the orientation of the edges (the garment on their left) fixes which end is which, and the
 arrow's own reading names its axis edge, so the rule holds whatever the chirality convention.
-Two readings are looser than the paper's, because its inputs are noisier here than its rules
+Two readings are looser than the paper's, because the corners are noisier here than its rules
 assume: an arrow naming the *other* edge as its axis bounds a run as an L would (and adds no arrow
 to its features), and every corner leaving an edge is followed, not only the nearest (a fragment
 beside the outline makes a second corner). Both together, with the SVM retrained, on training
@@ -307,7 +307,8 @@ def axis_candidates(
         Longest run of outline edges one candidate may span.
     max_candidates : int
         No run is started or lengthened once this many are found (a guard for frames whose
-        outline breaks into many fragments; a 640×480 frame of the training seeds has ~30).
+        outline breaks into many fragments; a 640×480 frame of the training seeds has 25–40 on
+        average, 0.7–1.0 m and 1.0–1.3 m above the table).
     """
     reading = read_corners(edges, junctions, beliefs)
     corners = junctions.corners
