@@ -186,6 +186,13 @@ def read_corners(edges: Edges, junctions: Junctions, beliefs: JunctionBeliefs) -
     return CornerReading(kind, triad, axis_edge, upper_edge, probability, tip)
 
 
+def _corner_gaps(edges: Edges, corners: np.ndarray) -> np.ndarray:
+    """Distance (pixels) from each corner's first edge's end to its second edge's start."""
+    if len(corners) == 0:
+        return np.zeros(0)
+    return np.hypot(*(edges.segments[corners[:, 0], 1] - edges.segments[corners[:, 1], 0]).T)
+
+
 def outline_successors(edges: Edges, junctions: Junctions) -> np.ndarray:
     """For every edge, the index of the corner leaving it along the outline (-1 if none).
 
@@ -196,7 +203,7 @@ def outline_successors(edges: Edges, junctions: Junctions) -> np.ndarray:
     succ = np.full(len(edges), -1, np.int64)
     if len(corners) == 0:
         return succ
-    gap = np.hypot(*(edges.segments[corners[:, 0], 1] - edges.segments[corners[:, 1], 0]).T)
+    gap = _corner_gaps(edges, corners)
     for k in np.argsort(-gap):  # nearest last, so it wins
         succ[corners[k, 0]] = k
     return succ
@@ -321,9 +328,8 @@ def axis_candidates(
     # Every corner leaving an outline edge is followed, nearest first: a short fragment along the
     # outline makes a second corner whose gap can be the smaller one (seed 477,045: the fold's
     # edge turns into a 10 px jog instead of running straight on).
-    gap = np.hypot(*(edges.segments[corners[:, 0], 1] - edges.segments[corners[:, 1], 0]).T) if len(corners) else np.zeros(0)
     leaving: dict[int, list[int]] = {}
-    for k in np.argsort(gap, kind="stable"):
+    for k in np.argsort(_corner_gaps(edges, corners), kind="stable"):
         leaving.setdefault(int(corners[k, 0]), []).append(int(k))
 
     # an outline edge no corner leads into (a gap in the outline) may start a run, one no corner

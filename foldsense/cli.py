@@ -193,8 +193,6 @@ def main(argv: list[str] | None = None) -> int:
                 methods = tuple(m.strip() for m in args.method.split(",") if m.strip())
                 config = hard_config(args.folds) if args.hard else None
                 if args.distance is not None:
-                    from dataclasses import replace
-
                     from .synth import SceneConfig
 
                     config = replace(config or SceneConfig(n_folds=args.folds), distance_range=tuple(args.distance))
