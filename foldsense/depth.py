@@ -40,7 +40,7 @@ from .errors import (
     NoGarmentError,
     NoValidDepthError,
 )
-from .raster import column_nanmedian, fill_holes, grown_box, thinned, thinned_at
+from .raster import column_trimmed_mean, fill_holes, grown_box, thinned, thinned_at
 from .types import KINECT, DepthFrame, Intrinsics, TablePlane, readonly
 
 __all__ = [
@@ -92,15 +92,15 @@ class DepthParams:
         real Kinect-type frames), or none.
     band_jump_steps : float
         ... and at least this many quantisation steps of the sensor at the frame's depth: a
-        steeply tilted table's steps leave partial jumps in the column medians.
+        steeply tilted table's steps leave partial jumps in the columns' differences.
     quantisation_step : float
         The sensor's inverse-depth quantisation step (1/m): 2.9e-3 on the real frames, so a
         depth step is ``q·z²`` (2.9 mm at 1 m).
     band_jump_m : float
-        Smallest offset between adjacent sensor bands that is removed (metres): above the
-        1 mm rounding of integer-millimetre sensors and the partial jumps that the table's
-        quantisation steps leave in a median (up to ~1.6 mm on the real frames), below the
-        ~3.5 mm band jumps of the real frames.
+        Smallest offset between adjacent sensor bands that is removed (metres). The synthetic
+        sensor's bands jump by 2.6 mm · z² (±30 %), 1.3–2.4 mm at 0.7–1 m; the real frames' by
+        ~3.5 mm. At 1 mm (with 0.4 steps) the real frames' three jumps are found and nothing
+        else; at 0.7 mm (0.25 steps) a spurious jump of the other sign appears on one of them.
     smoothing_sigma_px : float
         Gaussian smoothing of the height map before thresholding (pixels); wide enough to
         average out the quantisation sawtooth a tilted table makes (a period of ~8 px on the
@@ -141,8 +141,8 @@ class DepthParams:
     ransac_below_penalty: float = 3.0
     remove_bands: bool = True
     remove_warp: bool = True
-    band_jump_m: float = 0.002
-    band_jump_steps: float = 0.6
+    band_jump_m: float = 0.001
+    band_jump_steps: float = 0.4
     quantisation_step: float = 0.0029
     band_orientation: str = "vertical"
     smoothing_sigma_px: float = 4.0
@@ -406,9 +406,13 @@ def _band_profile(height: np.ndarray, valid: np.ndarray, axis: int, jump_m: floa
     A band edge is a jump, spread over two or three columns on the real frames, that runs down
     the whole image; it shows as the median difference between columns ``gap`` apart in the
     top strip (15 % of the rows), the middle and the bottom strip alike. A garment never
-    reaches the border, so its edge between the same columns can move the median of the
-    middle but hardly of the strips next to the border. Jumps smaller than ``jump_m`` are taken as
-    noise, so the profile does not drift as a sum of small errors would.
+    reaches the border, so its edge between the same columns can move the middle strip's
+    difference but hardly those of the strips next to the border; where a garment near the border
+    leaves a strip no table, the other two must agree. A strip's difference is the
+    trimmed mean of its rows' (:func:`column_trimmed_mean`): a median of quantised depths snaps
+    to a whole step or none, and misses or doubles a jump smaller than a step (the bands of a
+    frame at 0.7–1 m jump by 1.3–2.4 mm against 2–3 mm steps). Jumps smaller than ``jump_m`` are
+    taken as noise, so the profile does not drift as a sum of small errors would.
     """
     h = height if axis == 0 else height.T
     v = valid if axis == 0 else valid.T
@@ -420,16 +424,22 @@ def _band_profile(height: np.ndarray, valid: np.ndarray, axis: int, jump_m: floa
         return np.zeros(n)
     top, bottom = rows_valid[0], rows_valid[-1] + 1
     strip = max((bottom - top) * 15 // 100, 10)
-    medians = []
+    means, counts = [], []
     for rows in (slice(top, top + strip), slice(top + strip, bottom - strip), slice(bottom - strip, bottom)):
         part = diff[rows]
-        ok = np.isfinite(part).sum(axis=0) >= 10
-        med = np.zeros(part.shape[1])
-        med[ok] = column_nanmedian(part[:, ok])
-        medians.append(med)
-    medians = np.array(medians)
-    level = np.median(medians, axis=0)
-    agree = (np.abs(medians) > jump_m / 2).all(axis=0) & (np.abs(np.sign(medians).sum(axis=0)) == 3)
+        count = np.isfinite(part).sum(axis=0)
+        ok = count >= 10
+        mean = np.zeros(part.shape[1])
+        mean[ok] = column_trimmed_mean(part[:, ok])
+        means.append(mean)
+        counts.append(np.where(ok, count, 0))
+    means, counts = np.array(means), np.array(counts)
+    level = (means * counts).sum(axis=0) / np.maximum(counts.sum(axis=0), 1)
+    # a garment near the border can leave a strip without table in some columns: the strips with
+    # table there (at least two) must agree
+    seen = counts > 0
+    strong = (np.abs(means) > jump_m / 2) | ~seen
+    agree = strong.all(axis=0) & (seen.sum(axis=0) >= 2) & (np.abs(np.sign(means).sum(axis=0)) == seen.sum(axis=0))
     strength = np.where(agree & (np.abs(level) > jump_m), np.abs(level), 0.0)
     # one jump per edge: keep the strongest difference within each run of gap columns
     peak = strength > 0

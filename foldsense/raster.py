@@ -5,7 +5,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-__all__ = ["column_nanmedian", "fill_holes", "grown_box", "pixel_index", "thinned", "thinned_at"]
+__all__ = ["column_nanmedian", "column_trimmed_mean", "fill_holes", "grown_box", "pixel_index", "thinned", "thinned_at"]
 
 
 def fill_holes(mask: np.ndarray) -> np.ndarray:
@@ -62,3 +62,21 @@ def column_nanmedian(values: np.ndarray) -> np.ndarray:
     low = np.take_along_axis(ordered, np.maximum((count - 1) // 2, 0)[:, None], axis=1)[:, 0]
     high = np.take_along_axis(ordered, (count // 2)[:, None], axis=1)[:, 0]
     return 0.5 * (low + high)
+
+
+def column_trimmed_mean(values: np.ndarray, trim: float = 0.2) -> np.ndarray:
+    """The mean of each column's finite values with the lowest and highest ``trim`` share of them
+    left out (NaN for a column with none), by one sort.
+
+    Unlike a median it follows a step smaller than a quantised sensor's depth step: the noise
+    dithers the quantised values, so their mean is unbiased where their median snaps to a step.
+    """
+    ordered = np.sort(values.T, axis=1)  # NaN sorts last
+    count = np.isfinite(values).sum(axis=0)
+    low = np.floor(trim * count).astype(int)
+    kept = count - 2 * low
+    position = np.arange(ordered.shape[1])
+    inside = (position >= low[:, None]) & (position < (count - low)[:, None])
+    total = np.where(inside, ordered, 0.0).sum(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(kept > 0, total / kept, np.nan)

@@ -338,6 +338,49 @@ def test_thinned_at_takes_the_same_values_as_a_boolean_gather():
         np.testing.assert_array_equal(thinned_at(image, selection), thinned(image[selection]))
 
 
+def test_column_trimmed_mean_matches_scipy():
+    from scipy.stats import trim_mean
+
+    from foldsense.raster import column_trimmed_mean
+
+    rng = np.random.default_rng(0)
+    values = rng.normal(size=(70, 40))
+    values[rng.random(values.shape) < 0.3] = np.nan
+    values[:, 3] = np.nan
+    got = column_trimmed_mean(values, 0.2)
+    for j, column in enumerate(values.T):
+        finite = column[np.isfinite(column)]
+        if finite.size:
+            assert got[j] == pytest.approx(trim_mean(finite, 0.2), abs=1e-12)
+        else:
+            assert np.isnan(got[j])
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_band_jumps_under_one_quantisation_step_are_removed(seed):
+    # the default sensor at 0.8 m: its sawtooth's jumps (2.6 mm · z², ±30 %: 1.2–2.2 mm) are
+    # smaller than one quantisation step (1.9 mm); a median of the quantised columns snaps to a
+    # whole step or none, so the jumps must be read from trimmed means
+    from foldsense.depth import _band_profile
+
+    depth = SensorModel().apply(_flat_table(2.0, 0.8).astype(np.float64), np.random.default_rng(seed))
+    valid = np.isfinite(depth)
+    plane = fs.fit_table_plane(depth)
+    height = np.where(valid, plane.height(np.nan_to_num(depth, nan=0.8), fs.KINECT), np.nan)
+
+    def worst_jump(h: np.ndarray) -> float:
+        # the largest change of the column means over 8 columns, off the dead bands; without
+        # banding 0.58-0.67 mm (the noise) on these frames
+        columns = np.nanmean(h[100:380, 15:-35], axis=0)
+        smooth = np.convolve(columns, np.ones(5) / 5, mode="valid")
+        return float(np.abs(smooth[8:] - smooth[:-8]).max())
+
+    profile = _band_profile(height, valid, 0, fs.DepthParams().band_jump_m)
+    before, after = worst_jump(height), worst_jump(height - profile[None, :])
+    assert before > 1.4e-3
+    assert after < 1.0e-3 and after < 0.5 * before
+
+
 # --- a garment mask passed in ---------------------------------------------------------------
 
 
