@@ -404,7 +404,7 @@ def _band_profile(height: np.ndarray, valid: np.ndarray, axis: int, jump_m: floa
     """Offsets of the sensor's bands: columns (axis=0) or rows (axis=1) of constant bias.
 
     A band edge is a jump, spread over two or three columns on the real frames, that runs down
-    the whole image; it shows as the median difference between columns ``gap`` apart in the
+    the whole image; it shows as the difference between columns ``gap`` apart in the
     top strip (15 % of the rows), the middle and the bottom strip alike. A garment never
     reaches the border, so its edge between the same columns can move the middle strip's
     difference but hardly those of the strips next to the border; where a garment near the border
