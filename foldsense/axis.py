@@ -20,7 +20,7 @@ seeds (dfs / graph): an unknown count's one-fold exact sets 68 / 66 → 72 / 70 
 one fold at 1.0–1.3 m 70 / 70 → 72 / 72 (477,000–), the known-count rows as they were (±1), and
 unfolded garments without an axis 134 / 135 → 130 / 134 of 150 (425,000–): the one row that lost.
 Candidates are ranked by an SVM (polynomial kernel of degree 5, (γ⟨x, y⟩ + 1)^5, Platt probabilities) on the
-paper's four features and six more (:data:`AXIS_FEATURE_NAMES`). With a known number of folds k
+paper's four features and seven more (:data:`AXIS_FEATURE_NAMES`). With a known number of folds k
 the top k are taken; with an unknown number every candidate is classified on its own. A candidate
 that is another reading of a better one (sharing an outline edge with it, lying within 0.05·max_dx
 of it, or along its line overlapping it: :meth:`AxisCandidates.same_axis`) is dropped.
@@ -65,10 +65,10 @@ __all__ = [
 CORNER_TYPES = ("L", "I", "arrow", "T")
 """What an outline corner is read as."""
 
-AXIS_FEATURE_NAMES = ("N_ar", "W_r", "L_a", "N_c", "P_ar", "H_r", "S", "B_r", "D_p", "H_b")
+AXIS_FEATURE_NAMES = ("N_ar", "W_r", "L_a", "N_c", "P_ar", "H_r", "S", "B_r", "D_p", "H_b", "H_q")
 """The SVM's inputs. The paper's four: arrows at the candidate's ends (0–2); its mean depth step
 over the largest candidate's; the distance between its ends over ``max_dx``; arrows at the ends of
-other candidates. Six more: the summed probability of the arrow readings at its ends; its mean
+other candidates. Seven more: the summed probability of the arrow readings at its ends; its mean
 near-side height over the median of all outline edges' (a fold stands two layers high); the
 largest distance of its run's corners from the straight segment, over the segment's length (an
 axis is straight); the share of the outline lying beyond the candidate's line, on its table
@@ -84,7 +84,9 @@ the step's blur and a hem standing high along the edge: median 1.25 for true axe
 candidates of unfolded garments, training seeds 434,000–434,299). Over the lower quartile instead
 the two lie further apart (1.86 / 1.19), but a real garment is not one even layer: the unfolded
 pants of ``cloD00023.png`` stand 5–19 mm high (quartiles 5.0 / 8.1 / 12.2 mm), and their long
-straight side read 1.79, a fold's value."""
+straight side read 1.79, a fold's value. Last, how evenly the cloth just inside it stands from end
+to end (:func:`_double_layer_evenness`): a run going on past the fold's end along a straight
+outline has one layer along part of it."""
 
 _CID = {name: i for i, name in enumerate(JUNCTION_CLASSES)}
 _STRAIGHT_DEG = 150.0  # a two-edge corner at least this open is an I
@@ -358,7 +360,8 @@ def axis_candidates(
     starts_a, ends_a = np.asarray(starts, np.int64), np.asarray(ends, np.int64)
     segment = np.asarray(segs, float).reshape(-1, 2, 2)
     features = _axis_features(edges, reading, runs, starts_a, ends_a, segment)
-    features = np.column_stack([features, _double_layer_ratio(height, garment_mask, segment)])
+    features = np.column_stack([features, _double_layer_ratio(height, garment_mask, segment),
+                                _double_layer_evenness(height, garment_mask, segment)])
     return AxisCandidates(tuple(runs), starts_a, ends_a, segment, features, reading, float(edges.max_dx))
 
 
@@ -467,6 +470,44 @@ def _double_layer_ratio(height: np.ndarray | None, garment_mask: np.ndarray | No
     has = np.isfinite(values).any(axis=1)
     out[has] = median[has] / reference
     return np.minimum(np.maximum(out, 0.0), cap)
+
+
+def _double_layer_evenness(height: np.ndarray | None, garment_mask: np.ndarray | None, segment: np.ndarray,
+                           band_px: tuple[float, float] = (4.0, 14.0), positions: int = 32, share: float = 0.2) -> np.ndarray:
+    """Per candidate: how evenly the cloth just inside it stands, from end to end — the lower
+    ``share`` quantile of the heights along it (each position's median over a band ``band_px``
+    inside its line, over 3–97 % of its length) over their median, in [0, 1]; 1 without a height
+    map or with fewer than five positions on the garment.
+
+    A fold doubles the cloth along all of its length; a run that goes on past the fold's end
+    along a straight outline, or a straight side of an unfolded garment partly under a flap, has
+    one layer along part of it.
+    """
+    out = np.ones(len(segment))
+    if height is None or garment_mask is None or len(segment) == 0:
+        return out
+    d = segment[:, 1] - segment[:, 0]  # (A, 2)
+    u = d / np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-9)[:, None]
+    normal = np.stack([u[:, 1], -u[:, 0]], axis=1)  # the garment's side: left of p → q as displayed
+    t = np.linspace(0.03, 0.97, positions)
+    depth_in = np.linspace(*band_px, 6)
+    along = segment[:, None, 0, :] + t[None, :, None] * d[:, None, :]  # (A, T, 2)
+    inward = depth_in[None, :, None] * normal[:, None, :]  # (A, S, 2)
+    rows, cols = pixel_index(along[:, :, None, :] + inward[:, None, :, :], garment_mask.shape)  # (A, T, S)
+    flat = rows * garment_mask.shape[1] + cols
+    values = np.where(garment_mask.ravel()[flat], height.ravel()[flat], np.nan)  # (A, T, S)
+    a, n_t, n_s = values.shape
+    with np.errstate(invalid="ignore"):
+        per_position = column_nanmedian(values.reshape(a * n_t, n_s).T).reshape(a, n_t)
+    # each candidate's lower quantile and median over its finite positions, by one sort (NaN last)
+    ordered = np.sort(per_position, axis=1)
+    count = np.isfinite(per_position).sum(axis=1)
+    rows_a = np.arange(a)
+    low = ordered[rows_a, np.maximum(np.floor(share * (count - 1)).astype(int), 0)]
+    middle = ordered[rows_a, np.maximum((count - 1) // 2, 0)]
+    ok = (count >= 5) & (middle > 0)
+    out[ok] = low[ok] / middle[ok]
+    return np.clip(out, 0.0, 1.0)
 
 
 def _beyond_share(edges: Edges, segment: np.ndarray, margin_frac: float = 0.03) -> np.ndarray:

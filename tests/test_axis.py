@@ -117,9 +117,34 @@ def test_h_b_reads_the_double_layer_beside_a_fold_and_skips_a_hem():
     # without a height map the feature reads one layer
     bare = axis_candidates(edges, _junctions(RECT_CORNERS), _beliefs([]))
     np.testing.assert_array_equal(bare.features[:, AXIS_FEATURE_NAMES.index("H_b")], 1.0)
-    np.testing.assert_array_equal(bare.features[:, :-1], cand.features[:, :-1])
+    np.testing.assert_array_equal(bare.features[:, :-2], cand.features[:, :-2])
     with pytest.raises(DepthShapeError, match="differ in shape"):
         axis_candidates(edges, _junctions(RECT_CORNERS), _beliefs([]), height=height, garment_mask=mask[:-1])
+
+
+def test_h_q_reads_a_run_going_on_past_the_fold_as_uneven():
+    # the same 160 × 80 px garment of 3 mm cloth; doubled (6 mm) 30 px deep along B → A over all
+    # of it, then over its right 60 % only, as if the run along B → A went on past the fold's end
+    a, b, c, d = (20, 20), (180, 20), (180, 100), (20, 100)
+    segs = [[a, d], [d, c], [c, b], [b, a]]
+    edges = Edges(np.asarray(segs, float), np.full(4, 0.003), np.zeros(4), np.full(4, 0.003), np.zeros(4),
+                  np.ones(4, bool), np.arange(4), max_dx=160.0)
+    mask = np.zeros((120, 200), bool)
+    mask[20:100, 20:180] = True
+
+    def h_q(fold_from_x: int) -> dict:
+        height = np.full((120, 200), np.nan, np.float32)
+        height[mask] = 0.003
+        height[20:50, fold_from_x:180] = 0.006
+        cand = axis_candidates(edges, _junctions(RECT_CORNERS), _beliefs([]), height=height, garment_mask=mask)
+        return dict(zip(cand.edges, cand.features[:, AXIS_FEATURE_NAMES.index("H_q")], strict=True))
+
+    whole, part = h_q(20), h_q(84)
+    np.testing.assert_allclose(whole[(3,)], 1.0)  # doubled end to end
+    np.testing.assert_allclose(part[(3,)], 0.5, rtol=1e-6)  # a lower fifth at one layer: 3 / 6 mm
+    np.testing.assert_allclose(whole[(1,)], 1.0)  # one layer end to end is even too
+    bare = axis_candidates(edges, _junctions(RECT_CORNERS), _beliefs([]))
+    np.testing.assert_array_equal(bare.features[:, AXIS_FEATURE_NAMES.index("H_q")], 1.0)
 
 
 def test_a_straight_corner_is_passed_and_may_end_a_run():
