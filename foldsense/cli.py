@@ -90,7 +90,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     evaluate = sub.add_parser("evaluate", help="score a stage on held-out synthetic scenes")
     evaluate.add_argument("stage", choices=("depth", "junctions", "pipeline"), help="which stage")
-    evaluate.add_argument("--n", type=int, default=100, help="number of held-out scenes (default 100)")
+    evaluate.add_argument("--n", type=int, default=100, help="number of scenes (default 100)")
+    evaluate.add_argument("--first-seed", type=int, default=None,
+                          help="seed of the first scene (default 1000000, the first held-out seed); seeds under 1000000 "
+                               "are training seeds, for a validation set (the report says so)")
     evaluate.add_argument("--folds", type=int, choices=(0, 1, 2), default=1)
     evaluate.add_argument("--model", type=Path, default=None,
                           help="junction dictionary folder (default: the forests shipped with the package)")
@@ -185,8 +188,9 @@ def main(argv: list[str] | None = None) -> int:
             for axis, p in zip(result.axes, result.axis_probability, strict=True):
                 print(f"axis ({axis[0][0]:.0f}, {axis[0][1]:.0f}) -> ({axis[1][0]:.0f}, {axis[1][1]:.0f}) px, p = {p:.2f}")
         elif args.command == "evaluate":
-            from .evaluate import evaluate_depth, evaluate_junctions
+            from .evaluate import EVAL_SEEDS, evaluate_depth, evaluate_junctions
 
+            first_seed = EVAL_SEEDS.start if args.first_seed is None else args.first_seed
             if args.stage == "pipeline":
                 from .evaluate import evaluate_methods, hard_config, side_by_side_markdown
 
@@ -199,19 +203,19 @@ def main(argv: list[str] | None = None) -> int:
                     low, high = config.distance_range
                     print(f"Cameras {low:.2f}-{high:.2f} m above the table.\n")
                 reports = evaluate_methods(args.n, methods=methods, n_folds=args.folds, unknown_folds=args.unknown_folds,
-                                           config=config, true_mask=args.true_mask)
+                                           first_seed=first_seed, config=config, true_mask=args.true_mask)
                 for report in reports.values():
                     print(report.markdown())
                     print()
                 if len(reports) > 1:
                     print(side_by_side_markdown(reports))
             elif args.stage == "depth":
-                print(evaluate_depth(args.n, n_folds=args.folds).markdown())
+                print(evaluate_depth(args.n, n_folds=args.folds, first_seed=first_seed).markdown())
             else:
                 from .dictionary import JunctionDictionary
 
                 model = JunctionDictionary.load(args.model) if args.model else None
-                print(evaluate_junctions(args.n, dictionary=model).markdown())
+                print(evaluate_junctions(args.n, first_seed=first_seed, dictionary=model).markdown())
         elif args.command == "train":
             from .training import AxisTrainingConfig, TrainingConfig, train_axis_model, train_dictionary
 

@@ -23,6 +23,7 @@ __all__ = [
     "ModelError",
     "SpecError",
     "MethodError",
+    "SeedRangeError",
 ]
 
 
@@ -85,3 +86,7 @@ class SpecError(FoldsenseError, ValueError):
 
 class MethodError(FoldsenseError, ValueError):
     """An unknown inference method, or a bad ``n_folds``, asked of :func:`foldsense.analyze`."""
+
+
+class SeedRangeError(FoldsenseError, ValueError):
+    """A range of scene seeds that runs off both seed ranges, training's and evaluation's, or below 0."""

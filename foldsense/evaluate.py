@@ -12,12 +12,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .depth import prepare_depth
-from .errors import FoldsenseError
+from .errors import FoldsenseError, SeedRangeError
 from .synth import SceneConfig, make_scene
 
 __all__ = [
     "TRAIN_SEEDS",
     "EVAL_SEEDS",
+    "scene_set_words",
     "DepthReport",
     "evaluate_depth",
     "JunctionReport",
@@ -40,6 +41,27 @@ EVAL_SEEDS = range(1_000_000, 2_000_000)
 """Seeds for held-out evaluation; disjoint from :data:`TRAIN_SEEDS`."""
 
 
+def scene_set_words(first_seed: int, n: int) -> str:
+    """How a report names its scenes: ``"100 held-out scenes (seeds 1,000,000–1,000,099)"``, or,
+    for a validation set drawn from training seeds, ``"… scenes of training seeds … (not held
+    out)"``.
+
+    Raises
+    ------
+    SeedRangeError
+        The seeds ``first_seed … first_seed + n - 1`` do not all lie in one of the two ranges.
+    """
+    last = first_seed + max(n, 1) - 1
+    span = f"{first_seed:,}–{last:,}"
+    scenes = "scene" if n == 1 else "scenes"
+    if first_seed in EVAL_SEEDS and last in EVAL_SEEDS:
+        return f"{n} held-out {scenes} (seeds {span})"
+    if first_seed in TRAIN_SEEDS and last in TRAIN_SEEDS:
+        return f"{n} {scenes} of training seeds {span} (not held out)"
+    raise SeedRangeError(f"seeds {span} must lie all in the training range {TRAIN_SEEDS.start:,}–{TRAIN_SEEDS.stop - 1:,} "
+                         f"or all in the evaluation range {EVAL_SEEDS.start:,}–{EVAL_SEEDS.stop - 1:,}")
+
+
 @dataclass(frozen=True, slots=True)
 class DepthReport:
     """Garment-mask and table-plane quality of the depth stage over a set of scenes."""
@@ -51,12 +73,13 @@ class DepthReport:
     tilt_error_deg: np.ndarray
     scene_ms: np.ndarray
     depth_ms: np.ndarray
+    first_seed: int = EVAL_SEEDS.start
 
     def markdown(self) -> str:
         """The report as a markdown table."""
         thin = self.thickness_m < 0.003
         rows = [
-            ("scenes", f"{self.n_scenes}"),
+            ("scenes", scene_set_words(self.first_seed, self.n_scenes)),
             ("rejected (error raised)", ", ".join(f"{k}: {v}" for k, v in sorted(self.errors.items())) or "none"),
             ("garment mask IoU, median", f"{np.median(self.iou):.3f}"),
             ("garment mask IoU, mean", f"{np.mean(self.iou):.3f}"),
@@ -75,6 +98,7 @@ def evaluate_depth(n: int = 100, *, n_folds: int = 1, first_seed: int = EVAL_SEE
 
     A scene whose depth stage raises counts as IoU 0 (and is tallied by error type).
     """
+    scene_set_words(first_seed, n)  # a range running off both seed ranges is refused before any work
     config = config or SceneConfig(n_folds=n_folds)
     iou, thick, tilt_err, scene_ms, depth_ms = [], [], [], [], []
     errors: dict[str, int] = {}
@@ -97,7 +121,8 @@ def evaluate_depth(n: int = 100, *, n_folds: int = 1, first_seed: int = EVAL_SEE
         scene_ms.append(1e3 * (t1 - t0))
         depth_ms.append(1e3 * (t2 - t1))
     tilt = np.array(tilt_err)
-    return DepthReport(n, errors, np.array(iou), np.array(thick), tilt[np.isfinite(tilt)], np.array(scene_ms), np.array(depth_ms))
+    return DepthReport(n, errors, np.array(iou), np.array(thick), tilt[np.isfinite(tilt)], np.array(scene_ms), np.array(depth_ms),
+                       first_seed)
 
 
 @dataclass(frozen=True, slots=True)
@@ -109,6 +134,7 @@ class JunctionReport:
     pred: np.ndarray
     outline: np.ndarray
     ms_per_frame: np.ndarray
+    first_seed: int = EVAL_SEEDS.start
 
     def _rates(self, sel: np.ndarray) -> tuple[float, float, int]:
         from .dictionary import same_layer_positions
@@ -128,7 +154,8 @@ class JunctionReport:
         o = self._rates(junction & self.outline)
         c = self._rates(np.ones_like(junction))
         lines = [
-            f"Held-out scenes: {self.n_scenes}; edges + junctions + classification median {np.median(self.ms_per_frame):.1f} ms per frame.",
+            f"{scene_set_words(self.first_seed, self.n_scenes)}; edges + junctions + classification median "
+            f"{np.median(self.ms_per_frame):.1f} ms per frame.",
             "",
             "| | all junctions | outline junctions | every candidate (incl. none) |",
             "|---|---|---|---|",
@@ -157,6 +184,7 @@ def evaluate_junctions(n: int = 100, *, first_seed: int = EVAL_SEEDS.start, dict
     from .junctions import find_junctions
     from .truth import junction_classes, match_edges
 
+    scene_set_words(first_seed, n)
     dictionary = dictionary or JunctionDictionary.default()
     true, pred, outline, ms = [], [], [], []
     for seed in range(first_seed, first_seed + n):
@@ -175,7 +203,7 @@ def evaluate_junctions(n: int = 100, *, first_seed: int = EVAL_SEEDS.start, dict
         pred.append(beliefs.label)
         outline.append(junctions.triad_corner >= 0)
     cat = (lambda parts, dtype: np.concatenate(parts).astype(dtype) if parts else np.zeros(0, dtype))
-    return JunctionReport(n, cat(true, np.int64), cat(pred, np.int64), cat(outline, bool), np.array(ms))
+    return JunctionReport(n, cat(true, np.int64), cat(pred, np.int64), cat(outline, bool), np.array(ms), first_seed)
 
 
 # --- the whole pipeline: the paper's Tables 2–4 ----------------------------------------------------
@@ -265,6 +293,7 @@ class PipelineReport:
     unknown_folds: bool
     outcomes: tuple
     true_mask: bool = False
+    first_seed: int = EVAL_SEEDS.start
 
     @property
     def scored(self) -> list:
@@ -306,7 +335,7 @@ class PipelineReport:
         lines = [
             f"Method `{self.method}`, {k} fold(s), fold count {'unknown' if self.unknown_folds else 'known'}"
             f"{', the true garment masks given (an ablation)' if self.true_mask else ''}; "
-            f"{r['scenes']} held-out scenes ({r['refused']} refused by the depth stage, counted as misses); "
+            f"{scene_set_words(self.first_seed, r['scenes'])}, {r['refused']} refused by the depth stage (counted as misses); "
             f"analyze median {r['ms_median']:.0f} ms per frame ({stages}).",
             "",
             "Table 2 — axis SVM per candidate:",
@@ -382,6 +411,7 @@ def evaluate_methods(
 
     from .analysis import analyze
 
+    scene_set_words(first_seed, n)
     config = config or SceneConfig(n_folds=n_folds)
     outcomes: dict[str, list] = {m: [] for m in methods}
     for seed in tqdm(range(first_seed, first_seed + n), desc="scenes", unit="scene", disable=not progress):
@@ -397,7 +427,7 @@ def evaluate_methods(
                                                 np.zeros(0, bool), {}, type(exc).__name__))
                 continue
             outcomes[m].append(score_scene(scene, result))
-    return {m: PipelineReport(m, n_folds, unknown_folds, tuple(o), true_mask) for m, o in outcomes.items()}
+    return {m: PipelineReport(m, n_folds, unknown_folds, tuple(o), true_mask, first_seed) for m, o in outcomes.items()}
 
 
 def side_by_side_markdown(reports: dict) -> str:
@@ -406,8 +436,8 @@ def side_by_side_markdown(reports: dict) -> str:
     k, unknown = any_report.n_folds, any_report.unknown_folds
     head = ("| method | axis ≥ 1 | axes all | exact axis set | upper ≥ 1 | upper all | upper given a right axis "
             "| ECE of P(upper) | median ms |")
-    lines = [f"{k} fold(s), fold count {'unknown' if unknown else 'known'}, {any_report.rates()['scenes']} scenes "
-             "(the same for every method):", "", head, "|---|---|---|---|---|---|---|---|---|"]
+    lines = [f"{k} fold(s), fold count {'unknown' if unknown else 'known'}, "
+             f"{scene_set_words(any_report.first_seed, any_report.rates()['scenes'])} (the same for every method):", "", head, "|---|---|---|---|---|---|---|---|---|"]
     for name, report in reports.items():
         r = report.rates()
         lines.append(f"| {name} | {r['axis_at_least_one']:.1%} | {r['axis_all']:.1%} | {r['axis_exact_set']:.1%} | "

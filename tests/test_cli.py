@@ -81,9 +81,34 @@ def test_evaluate_pipeline_at_another_camera_distance(monkeypatch, capsys):
     assert drawn == [(1.1, 1.2)]
     out = capsys.readouterr().out
     assert "Cameras 1.10-1.20 m above the table." in out and "Table 3" in out
+    assert "1 held-out scene (seeds 1,000,000–1,000,000)" in out
     drawn.clear()
     assert cli.main(["evaluate", "pipeline", "--n", "1", "--folds", "1", "--method", "dfs", "--hard", "--distance", "1.1", "1.2"]) == 0
     assert drawn == [(1.1, 1.2)]  # the hard scenes, seen from further away
+
+
+def test_evaluate_on_a_validation_range_of_training_seeds(monkeypatch, capsys):
+    import foldsense.evaluate as evaluate
+
+    drawn = []
+
+    def recording(seed, config=None, **kwargs):
+        drawn.append(seed)
+        return make_scene(seed, config, **kwargs)
+
+    make_scene = evaluate.make_scene
+    monkeypatch.setattr(evaluate, "make_scene", recording)
+    assert cli.main(["evaluate", "pipeline", "--n", "2", "--folds", "1", "--method", "dfs", "--first-seed", "411000"]) == 0
+    assert drawn == [411_000, 411_001]
+    out = capsys.readouterr().out
+    assert "2 scenes of training seeds 411,000–411,001 (not held out)" in out and "held-out" not in out
+    drawn.clear()
+    assert cli.main(["evaluate", "depth", "--n", "1", "--first-seed", "412000"]) == 0
+    assert drawn == [412_000] and "1 scene of training seeds 412,000–412,000" in capsys.readouterr().out
+    # a range running from the training seeds into the held-out ones is refused before any scene is drawn
+    drawn.clear()
+    assert cli.main(["evaluate", "junctions", "--n", "3", "--first-seed", "999999"]) == 2
+    assert drawn == [] and "must lie all in the training range" in capsys.readouterr().err
 
 
 def test_module_entry_point():
