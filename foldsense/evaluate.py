@@ -436,8 +436,9 @@ def side_by_side_markdown(reports: dict) -> str:
     k, unknown = any_report.n_folds, any_report.unknown_folds
     head = ("| method | axis ≥ 1 | axes all | exact axis set | upper ≥ 1 | upper all | upper given a right axis "
             "| ECE of P(upper) | median ms |")
-    lines = [f"{k} fold(s), fold count {'unknown' if unknown else 'known'}, "
-             f"{scene_set_words(any_report.first_seed, any_report.rates()['scenes'])} (the same for every method):", "", head, "|---|---|---|---|---|---|---|---|---|"]
+    scenes = scene_set_words(any_report.first_seed, any_report.rates()["scenes"])
+    lines = [f"{k} fold(s), fold count {'unknown' if unknown else 'known'}, {scenes} (the same for every method):",
+             "", head, "|---|---|---|---|---|---|---|---|---|"]
     for name, report in reports.items():
         r = report.rates()
         lines.append(f"| {name} | {r['axis_at_least_one']:.1%} | {r['axis_all']:.1%} | {r['axis_exact_set']:.1%} | "
