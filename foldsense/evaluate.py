@@ -437,7 +437,7 @@ def side_by_side_markdown(reports: dict) -> str:
     head = ("| method | axis ≥ 1 | axes all | exact axis set | upper ≥ 1 | upper all | upper given a right axis "
             "| ECE of P(upper) | median ms |")
     scenes = scene_set_words(any_report.first_seed, any_report.rates()["scenes"])
-    lines = [f"{k} fold(s), fold count {'unknown' if unknown else 'known'}, {scenes} (the same for every method):",
+    lines = [f"{k} fold(s), fold count {'unknown' if unknown else 'known'}, {scenes}, the same for every method:",
              "", head, "|---|---|---|---|---|---|---|---|---|"]
     for name, report in reports.items():
         r = report.rates()
