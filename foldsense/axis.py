@@ -430,6 +430,21 @@ def _parallel_inner_gap(edges: Edges, segment: np.ndarray, max_angle_deg: float 
     return np.minimum(gap, cap_frac)
 
 
+def _inner_band_heights(height: np.ndarray, garment_mask: np.ndarray, segment: np.ndarray, along_frac: np.ndarray,
+                        depth_px: np.ndarray) -> np.ndarray:
+    """(A, T, S) heights of the garment's pixels at fractions ``along_frac`` (T) of each candidate's
+    length and ``depth_px`` (S) pixels inside its line (the garment's side: left of p → q as
+    displayed); NaN off the garment."""
+    d = segment[:, 1] - segment[:, 0]  # (A, 2)
+    u = d / np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-9)[:, None]
+    normal = np.stack([u[:, 1], -u[:, 0]], axis=1)
+    along = segment[:, None, 0, :] + along_frac[None, :, None] * d[:, None, :]  # (A, T, 2)
+    inward = depth_px[None, :, None] * normal[:, None, :]  # (A, S, 2)
+    rows, cols = pixel_index(along[:, :, None, :] + inward[:, None, :, :], garment_mask.shape)  # (A, T, S)
+    flat = rows * garment_mask.shape[1] + cols
+    return np.where(garment_mask.ravel()[flat], height.ravel()[flat], np.nan)
+
+
 def _double_layer_ratio(height: np.ndarray | None, garment_mask: np.ndarray | None, segment: np.ndarray,
                         band_px: tuple[float, float] = (10.0, 25.0), cap: float = 1.6) -> np.ndarray:
     """Per candidate: the median height of the garment's pixels in a band ``band_px`` inside its
@@ -456,16 +471,8 @@ def _double_layer_ratio(height: np.ndarray | None, garment_mask: np.ndarray | No
         return out
     middle = (cloth.size - 1) // 2
     reference = max(float(np.partition(cloth, middle)[middle]), 1e-4)
-    d = segment[:, 1] - segment[:, 0]  # (A, 2)
-    u = d / np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-9)[:, None]
-    normal = np.stack([u[:, 1], -u[:, 0]], axis=1)  # the garment's side: left of p → q as displayed
-    t = np.linspace(0.1, 0.9, 24)
-    depth_in = np.linspace(*band_px, 8)
-    along = segment[:, None, 0, :] + t[None, :, None] * d[:, None, :]  # (A, T, 2)
-    inward = depth_in[None, :, None] * normal[:, None, :]  # (A, S, 2)
-    rows, cols = pixel_index(along[:, :, None, :] + inward[:, None, :, :], garment_mask.shape)  # (A, T, S)
-    flat = (rows * garment_mask.shape[1] + cols).reshape(len(segment), -1)
-    values = np.where(garment_mask.ravel()[flat], height.ravel()[flat], np.nan)
+    values = _inner_band_heights(height, garment_mask, segment, np.linspace(0.1, 0.9, 24),
+                                 np.linspace(*band_px, 8)).reshape(len(segment), -1)
     median = column_nanmedian(values.T)
     has = np.isfinite(values).any(axis=1)
     out[has] = median[has] / reference
@@ -486,16 +493,8 @@ def _double_layer_evenness(height: np.ndarray | None, garment_mask: np.ndarray |
     out = np.ones(len(segment))
     if height is None or garment_mask is None or len(segment) == 0:
         return out
-    d = segment[:, 1] - segment[:, 0]  # (A, 2)
-    u = d / np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-9)[:, None]
-    normal = np.stack([u[:, 1], -u[:, 0]], axis=1)  # the garment's side: left of p → q as displayed
-    t = np.linspace(0.03, 0.97, positions)
-    depth_in = np.linspace(*band_px, 6)
-    along = segment[:, None, 0, :] + t[None, :, None] * d[:, None, :]  # (A, T, 2)
-    inward = depth_in[None, :, None] * normal[:, None, :]  # (A, S, 2)
-    rows, cols = pixel_index(along[:, :, None, :] + inward[:, None, :, :], garment_mask.shape)  # (A, T, S)
-    flat = rows * garment_mask.shape[1] + cols
-    values = np.where(garment_mask.ravel()[flat], height.ravel()[flat], np.nan)  # (A, T, S)
+    values = _inner_band_heights(height, garment_mask, segment, np.linspace(0.03, 0.97, positions),
+                                 np.linspace(*band_px, 6))
     a, n_t, n_s = values.shape
     with np.errstate(invalid="ignore"):
         per_position = column_nanmedian(values.reshape(a * n_t, n_s).T).reshape(a, n_t)
