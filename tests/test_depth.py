@@ -293,9 +293,9 @@ def test_real_frame_tilts(real_dir):
 
 
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])
-def test_flattened_sigma_reads_the_same_values_as_the_whole_surface(dtype):
-    """The band check's sigma evaluates the quadratic surface only at the pixels it reads: the
-    same number as subtracting the surface on the whole grid."""
+def test_flattened_sigma_reads_the_noise_off_the_quadratic_surface(dtype):
+    """The band check's sigma, read at the grid pixels the quadratic was fitted to, is the table's
+    noise: within 3 % of the same estimate over every table pixel, cloth left out."""
     from foldsense.depth import _flattened_sigma, _quadratic_surface, _robust_sigma
 
     rng = np.random.default_rng(3)
@@ -304,9 +304,28 @@ def test_flattened_sigma_reads_the_same_values_as_the_whole_surface(dtype):
     height[100:140, 50:300] += 0.01  # "cloth" the table mask leaves out
     height[rng.random(xx.shape) < 0.05] = np.nan
     table = np.isfinite(height) & ~((yy >= 95) & (yy < 145))
-    expected = _robust_sigma((height - _quadratic_surface(height, table))[table])
-    assert _flattened_sigma(height, table) == expected
-    assert 4e-4 < expected < 6e-4
+    every_pixel = _robust_sigma((height - _quadratic_surface(height, table))[table])
+    assert _flattened_sigma(height, table) == pytest.approx(every_pixel, rel=0.03)
+    assert 4.5e-4 < every_pixel < 5.5e-4
+
+
+def test_wide_smoothing_at_half_resolution_follows_the_full_one():
+    """The segmentation's wide smoothing, run at half resolution and interpolated back, reads a
+    5 mm step on correlated noise with holes within 1 % of the step everywhere (0.8 % measured);
+    narrow smoothing is left to the full-resolution filter."""
+    from foldsense.depth import _smooth, _smooth_wide
+
+    rng = np.random.default_rng(5)
+    height = cv2.GaussianBlur(rng.normal(0, 1e-3, (240, 320)).astype(np.float32), (0, 0), 3)
+    height[60:180, 80:250] += 0.005
+    height[100:140, 20:60] = np.nan  # a dead patch
+    height[rng.random(height.shape) < 0.05] = np.nan
+    full, wide = _smooth(height, 4.0), _smooth_wide(height, 4.0)
+    both = np.isfinite(full) & np.isfinite(wide)
+    assert both.sum() > 0.98 * both.size
+    assert np.abs(full - wide)[both].max() < 0.01 * 0.005
+    assert np.median(np.abs(full - wide)[both]) < 0.001 * 0.005
+    np.testing.assert_array_equal(_smooth_wide(height, 2.0), _smooth(height, 2.0))
 
 
 def test_border_contact_counts_outline_pixels_beside_the_border_and_dead_bands():
