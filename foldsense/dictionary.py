@@ -115,6 +115,14 @@ MODEL_FORMAT_VERSION = 1
 _ARRAYS = ("feature", "threshold", "left", "right", "roots", "leaf_index", "leaf_value", "classes")
 
 
+_TREE_BLOCK = 16
+"""Trees walked together by :meth:`PackedForest.predict_proba` on many rows."""
+_MANY_ROWS = 400
+"""From this many rows :meth:`PackedForest.predict_proba` walks the trees a block at a time (the
+shipped forest, best of five: 200 rows 9.5 ms all at once against 14.0 in blocks of 16, 500 rows
+31.3 against 26.2, 1,750 rows 64.9 against 43.1)."""
+
+
 def _tree_depth(left: np.ndarray, right: np.ndarray, roots: np.ndarray) -> int:
     """The most splits on any root-to-leaf path of the packed trees."""
     depth, level = 0, np.asarray(roots, np.int64)
@@ -233,13 +241,30 @@ class PackedForest:
         n = len(x)
         if n == 0:
             return np.zeros((0, len(self.classes)))
-        node = np.tile(self.roots.astype(np.intp), (n, 1))
         row_start = (np.arange(n) * x.shape[1])[:, None]
         flat = x.ravel()
-        for _ in range(self._depth):
-            go_right = flat[row_start + self._split_feature[node]] > self._split_threshold[node]
-            node = self._child[2 * node + go_right]
-        return self.leaf_value[self.leaf_index[node]].mean(axis=1)
+        if n < _MANY_ROWS:  # every tree at once: a few gathers per level, whatever the number of trees
+            node = np.tile(self.roots.astype(np.intp), (n, 1))
+            for _ in range(self._depth):
+                go_right = flat[row_start + self._split_feature[node]] > self._split_threshold[node]
+                node = self._child[2 * node + go_right]
+            return self.leaf_value[self.leaf_index[node]].mean(axis=1)
+        # Many rows (a noisy real frame's thousands of junction candidates): a block of trees at a
+        # time, whose nodes stay in the cache, and the leaves summed tree by tree without the
+        # (rows, trees, labels) array: the same leaves and, in the same order, the same sums as
+        # above (bit for bit on the real frames' rows; 21.0 → 11.0 ms for the sums of 1,752 rows).
+        node = np.empty((n, len(self.roots)), np.intp)
+        for b in range(0, len(self.roots), _TREE_BLOCK):
+            part = np.tile(self.roots[b : b + _TREE_BLOCK].astype(np.intp), (n, 1))
+            for _ in range(self._depth):
+                go_right = flat[row_start + self._split_feature[part]] > self._split_threshold[part]
+                part = self._child[2 * part + go_right]
+            node[:, b : b + _TREE_BLOCK] = part
+        leaf = self.leaf_index[node]
+        total = self.leaf_value[leaf[:, 0]].copy()
+        for t in range(1, leaf.shape[1]):
+            total += self.leaf_value[leaf[:, t]]
+        return total / np.float32(leaf.shape[1])
 
     # --- files ---
 

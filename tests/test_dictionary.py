@@ -31,6 +31,23 @@ def test_packed_forest_predicts_like_scikit_learn(fitted):
     assert packed.n_trees == 12 and packed.predict_proba(np.zeros((0, 10))).shape == (0, N_LABELS)
 
 
+def test_many_rows_are_walked_a_block_of_trees_at_a_time_to_the_same_numbers():
+    """From 400 rows the forest is walked 16 trees at a time and its leaves summed tree by tree (a
+    noisy real frame's thousands of junction candidates); the probabilities are bit for bit those
+    of the small-batch walk, and scikit-learn's."""
+    rng = np.random.default_rng(1)
+    train = rng.normal(size=(600, 10))
+    labels = (train[:, 0] > 0) * 3 + (train[:, 5] > 0.3)
+    forest = RandomForestClassifier(n_estimators=40, max_depth=8, random_state=0).fit(train, labels)
+    x = rng.normal(size=(900, 10))
+    packed = PackedForest.from_sklearn(forest, {"seed": 0})
+    small_batches = np.concatenate([packed.predict_proba(x[i : i + 100]) for i in range(0, len(x), 100)])
+    np.testing.assert_array_equal(packed.predict_proba(x), small_batches)
+    expected = np.zeros((len(x), N_LABELS))
+    expected[:, forest.classes_] = forest.predict_proba(x)
+    np.testing.assert_allclose(packed.predict_proba(x), expected, atol=1e-6)
+
+
 def test_save_load_gives_identical_predictions(fitted, tmp_path):
     forest, x = fitted
     packed = PackedForest.from_sklearn(forest, {"seed": 0, "note": "test"})
