@@ -445,8 +445,9 @@ def _band_profile(height: np.ndarray, valid: np.ndarray, axis: int, jump_m: floa
     h = height if axis == 0 else height.T
     v = valid if axis == 0 else valid.T
     n = h.shape[1]
-    # every second row: a band runs down the whole image, and half the rows' trimmed means are
-    # as good a reading of it at half the sorting
+    # every second row: a band runs down the whole image, and half the rows read it about as well
+    # at half the sorting (the largest jump of the table's column medians left, training seeds
+    # 400,000–400,059: median 0.86 → 0.87 mm, p90 1.21 → 1.29 mm with the rest of that change)
     h, v = h[::2], v[::2]
     both = v[:, gap:] & v[:, :-gap]
     diff = np.where(both, h[:, gap:] - h[:, :-gap], np.nan)
