@@ -243,24 +243,23 @@ class PackedForest:
             return np.zeros((0, len(self.classes)))
         row_start = (np.arange(n) * x.shape[1])[:, None]
         flat = x.ravel()
-        if n < _MANY_ROWS:  # every tree at once: a few gathers per level, whatever the number of trees
-            node = np.tile(self.roots.astype(np.intp), (n, 1))
-            for _ in range(self._depth):
-                go_right = flat[row_start + self._split_feature[node]] > self._split_threshold[node]
-                node = self._child[2 * node + go_right]
-            return self.leaf_value[self.leaf_index[node]].mean(axis=1)
-        # Many rows (a noisy real frame's thousands of junction candidates): a block of trees at a
-        # time, whose nodes stay in the cache, and the leaves summed tree by tree without the
-        # (rows, trees, labels) array: the same leaves and, in the same order, the same sums as
-        # above (bit for bit on the real frames' rows; 21.0 → 11.0 ms for the sums of 1,752 rows).
+        # Every tree at once, a few gathers per level whatever their number; from _MANY_ROWS rows (a
+        # noisy real frame's thousands of junction candidates) a block of trees at a time, whose
+        # nodes stay in the cache, and the leaves summed tree by tree without the (rows, trees,
+        # labels) array: the same leaves and, in the same order, the same sums as the mean (bit for
+        # bit on the real frames' rows; 21.0 → 11.0 ms for the sums of 1,752 rows).
+        many = n >= _MANY_ROWS
+        block = _TREE_BLOCK if many else len(self.roots)
         node = np.empty((n, len(self.roots)), np.intp)
-        for b in range(0, len(self.roots), _TREE_BLOCK):
-            part = np.tile(self.roots[b : b + _TREE_BLOCK].astype(np.intp), (n, 1))
+        for b in range(0, len(self.roots), block):
+            part = np.tile(self.roots[b : b + block].astype(np.intp), (n, 1))
             for _ in range(self._depth):
                 go_right = flat[row_start + self._split_feature[part]] > self._split_threshold[part]
                 part = self._child[2 * part + go_right]
-            node[:, b : b + _TREE_BLOCK] = part
+            node[:, b : b + block] = part
         leaf = self.leaf_index[node]
+        if not many:
+            return self.leaf_value[leaf].mean(axis=1)
         total = self.leaf_value[leaf[:, 0]].copy()
         for t in range(1, leaf.shape[1]):
             total += self.leaf_value[leaf[:, t]]
