@@ -383,6 +383,12 @@ def _smooth(values: np.ndarray, sigma_px: float) -> np.ndarray:
     weight = valid.astype(np.float32)
     num = cv2.GaussianBlur(filled, (0, 0), sigma_px, borderType=cv2.BORDER_REPLICATE)
     den = cv2.GaussianBlur(weight, (0, 0), sigma_px, borderType=cv2.BORDER_REPLICATE)
+    return _normalised(num, den)
+
+
+def _normalised(num: np.ndarray, den: np.ndarray) -> np.ndarray:
+    """A normalised convolution's result from its blurred values and weights: NaN where the
+    weights are all but none (no valid pixel near)."""
     with np.errstate(invalid="ignore", divide="ignore"):
         out = num / den
     out[den < 1e-3] = np.nan
@@ -409,12 +415,8 @@ def _smooth_wide(values: np.ndarray, sigma_px: float) -> np.ndarray:
     den = cv2.resize(valid.astype(np.float32), (w2, h2), interpolation=cv2.INTER_AREA)
     num = cv2.GaussianBlur(num, (0, 0), sigma_px / 2, borderType=cv2.BORDER_REPLICATE)
     den = cv2.GaussianBlur(den, (0, 0), sigma_px / 2, borderType=cv2.BORDER_REPLICATE)
-    num = cv2.resize(num, (w, h), interpolation=cv2.INTER_LINEAR)
-    den = cv2.resize(den, (w, h), interpolation=cv2.INTER_LINEAR)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        out = num / den
-    out[den < 1e-3] = np.nan
-    return out
+    return _normalised(cv2.resize(num, (w, h), interpolation=cv2.INTER_LINEAR),
+                       cv2.resize(den, (w, h), interpolation=cv2.INTER_LINEAR))
 
 
 def _robust_sigma(values: np.ndarray) -> float:
@@ -482,21 +484,14 @@ def _band_profile(height: np.ndarray, valid: np.ndarray, axis: int, jump_m: floa
     return profile - np.median(profile)
 
 
-def _quadratic_coefficients(height: np.ndarray, table: np.ndarray, stride: int = 8) -> np.ndarray | None:
-    """Robust quadratic surface in (x, y) through ``height`` on ``table`` pixels: its six
-    coefficients over (1, x, y, x², xy, y²) with x, y scaled to [-0.5, 0.5); None with too
-    few table pixels.
+def _quadratic_fit(height: np.ndarray, table: np.ndarray, stride: int = 8) -> tuple[np.ndarray, np.ndarray] | None:
+    """Robust quadratic surface in (x, y) through ``height`` on the ``table`` pixels of a grid of
+    every ``stride``-th pixel: its six coefficients (float32) over (1, x, y, x², xy, y²) with x, y
+    scaled to [-0.5, 0.5), and its residuals (metres) at those grid pixels; None with too few.
 
     Refitted with the same asymmetric window as the plane: cloth the table mask missed only
     ever lies above the surface.
     """
-    fit = _quadratic_fit(height, table, stride)
-    return None if fit is None else fit[0]
-
-
-def _quadratic_fit(height: np.ndarray, table: np.ndarray, stride: int = 8) -> tuple[np.ndarray, np.ndarray] | None:
-    """:func:`_quadratic_coefficients` and the fitted surface's residuals (metres) at the table
-    pixels on its ``stride`` grid, which it was fitted to; None with too few of them."""
     h, w = height.shape
     ys, xs = np.nonzero(table[::stride, ::stride])
     if ys.size < 12:
@@ -532,8 +527,9 @@ def _surface(coef: np.ndarray | None, shape: tuple[int, int]) -> np.ndarray:
 
 
 def _quadratic_surface(height: np.ndarray, table: np.ndarray, stride: int = 8) -> np.ndarray:
-    """:func:`_quadratic_coefficients` evaluated on the whole grid (zero with too few pixels)."""
-    return _surface(_quadratic_coefficients(height, table, stride), height.shape)
+    """:func:`_quadratic_fit`'s surface on the whole grid (zero with too few pixels)."""
+    fit = _quadratic_fit(height, table, stride)
+    return _surface(None if fit is None else fit[0], height.shape)
 
 
 def _flattened_sigma(height: np.ndarray, table: np.ndarray) -> float:
@@ -698,7 +694,8 @@ def _table_noise(height: np.ndarray, valid: np.ndarray, mask: np.ndarray) -> flo
     """Robust sigma of the height (metres) on the table more than 3 px from the garment."""
     grown = cv2.dilate(mask.astype(np.uint8), np.ones((7, 7), np.uint8)).astype(bool)
     # every second row and column: a median of tens of thousands of pixels needs no more
-    return _mad_sigma(thinned_at(height[::2, ::2], (valid & ~grown)[::2, ::2] & np.isfinite(height[::2, ::2])))
+    height, valid, grown = height[::2, ::2], valid[::2, ::2], grown[::2, ::2]
+    return _mad_sigma(thinned_at(height, valid & ~grown & np.isfinite(height)))
 
 
 def _largest_seeded(region: np.ndarray, seeds: np.ndarray) -> np.ndarray | None:
