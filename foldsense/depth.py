@@ -555,7 +555,7 @@ def _lower_sigma(values: np.ndarray, valid: np.ndarray) -> float:
 
 
 def _segment(height: np.ndarray, valid: np.ndarray, params: DepthParams, smooth: np.ndarray | None = None,
-             allowed: np.ndarray | None = None) -> np.ndarray:
+             allowed: np.ndarray | None = None, sigma: float | None = None) -> np.ndarray:
     """Garment mask by hysteresis on the smoothed height map.
 
     The region is found on a strongly smoothed map (the sensor's noise is correlated over a
@@ -565,12 +565,14 @@ def _segment(height: np.ndarray, valid: np.ndarray, params: DepthParams, smooth:
     ``params.edge_fraction`` of the highest lightly smoothed height near it, which puts the
     outline back within a pixel or two of the step whatever the cloth's thickness, and cuts the necks by which table noise clings to the garment. Inside the rim,
     wrinkles and hems standing above the cloth do not punch holes. ``allowed`` (bool, the image's
-    shape) limits the region, e.g. to pixels off the border and the dead bands.
+    shape) limits the region, e.g. to pixels off the border and the dead bands. ``sigma`` is
+    :func:`_lower_sigma` of ``smooth``, when the caller segments one map more than once.
     """
     if smooth is None:  # ``_smooth_wide(height, params.smoothing_sigma_px)``, when the caller has it
         smooth = _smooth_wide(height, params.smoothing_sigma_px)
     finite = np.isfinite(smooth)
-    sigma = _lower_sigma(smooth, finite)
+    if sigma is None:
+        sigma = _lower_sigma(smooth, finite)
     high = max(params.k_high * sigma, params.min_high_m)
     low = max(params.k_low * sigma, params.min_low_m)
     filled = np.where(finite, smooth, np.float32(0.0)).astype(np.float32, copy=False)
@@ -631,11 +633,12 @@ def _segment_coarse(height: np.ndarray, valid: np.ndarray, params: DepthParams,
 
     half = replace(params, smoothing_sigma_px=params.smoothing_sigma_px / 2, rim_sigma_px=params.rim_sigma_px / 2)
     smooth = _smooth(small, half.smoothing_sigma_px)
-    mask = full_size(_segment(small, count > 0, half, smooth=smooth))
+    sigma = _lower_sigma(smooth, np.isfinite(smooth))
+    mask = full_size(_segment(small, count > 0, half, smooth=smooth, sigma=sigma))
     if relaxed is None:
         return mask
     relaxed_half = replace(relaxed, smoothing_sigma_px=half.smoothing_sigma_px, rim_sigma_px=half.rim_sigma_px)
-    return mask, full_size(_segment(small, count > 0, relaxed_half, smooth=smooth))
+    return mask, full_size(_segment(small, count > 0, relaxed_half, smooth=smooth, sigma=sigma))
 
 
 def _table_tails(smooth: np.ndarray, valid: np.ndarray, mask: np.ndarray, params: DepthParams, qs: tuple):
@@ -673,15 +676,16 @@ def _segment_off_the_border(height: np.ndarray, valid: np.ndarray, mask: np.ndar
     reaches it at every threshold.
     """
     smooth = _smooth_wide(height, params.smoothing_sigma_px)
+    sigma = _lower_sigma(smooth, np.isfinite(smooth))
 
     def attempts():  # made one at a time: the first clear of the border ends the search
         for tail in _table_tails(smooth, valid, mask, params, (1.0, 0.3, 0.1)):
-            yield _segment(height, valid, replace(params, min_low_m=max(params.min_low_m, tail)), smooth)
+            yield _segment(height, valid, replace(params, min_low_m=max(params.min_low_m, tail)), smooth, sigma=sigma)
         # The smoothing carries the cloth's height a few pixels into a dead band beside it (the
         # normalised convolution reads only the valid side there), so a garment lying a few pixels
         # off the band seems to run into it at every threshold. Kept off the band, the region's rim
         # test then finds the table between them; a garment cut by the band still runs along it.
-        yield _segment(height, valid, params, smooth, allowed=~_outside_region(valid))
+        yield _segment(height, valid, params, smooth, allowed=~_outside_region(valid), sigma=sigma)
 
     for strict in attempts():
         contact, outline_length = _border_contact(strict, valid)
