@@ -120,6 +120,15 @@ class DepthParams:
         119, none worse by more than 0.05; it runs on 10 / 27 % of those frames and is kept on 9 /
         25. In a replica of the stage (without the border retry; the first reading 135 / 109),
         always taking the lower thresholds instead gave 136 / 119 with 7 / 1 frames worse.
+    warp_refit_fraction : float
+        The table's warp is fitted again around the garment found on the flattened map where
+        that garment (grown by 4 px) covers more than this fraction of the table pixels the
+        first fit used. Fitting once, then again only so, instead of always twice with a
+        half-resolution mask between: the depth stage 4.7 ms faster per frame, the masks on 135
+        training frames (405,000–, 406,000–, 407,000–, 408,000–, 477,000–, 478,240–) median IoU
+        0.9996 with the two-fit masks', against the truth mean 0.8521 → 0.8533 (never fitting
+        again: 0.8508, three masks fewer at IoU ≥ 0.8; the refit runs where the first mask missed
+        thin cloth, 1–11 % of its table).
     edge_fraction : float
         A garment pixel must also reach this fraction of the highest smoothed height within
         two smoothing sigmas, which undoes the swelling of the region around thick cloth.
@@ -152,6 +161,7 @@ class DepthParams:
     retry_k_high: float = 2.0
     retry_k_low: float = 1.0
     retry_area_ratio: float = 2.0
+    warp_refit_fraction: float = 0.01
     edge_fraction: float = 0.5
     min_high_m: float = 0.002
     min_low_m: float = 0.0008
@@ -789,15 +799,22 @@ def _remove_relief(height: np.ndarray, valid: np.ndarray, mask: np.ndarray, medi
                 if _flattened_sigma(corrected, table) < _flattened_sigma(height, table):
                     height = corrected
     if params.remove_warp:
-        # the first pass reuses the mask found before the bands were removed: what is left of
-        # the sawtooth between its edges is a smooth slope that would hide thin cloth; the second
-        # pass sees the thin cloth the first mask missed. A given mask is the table's complement
-        # already: one pass removes the warp.
-        for final in (False, True) if not given_mask else (True,):
-            table = valid & ~cv2.dilate(mask.astype(np.uint8), np.ones((9, 9), np.uint8)).astype(bool)
-            height = height - _quadratic_surface(height, table)
-            if not given_mask:
-                mask = _segment(height, valid, params) if final else _segment_coarse(height, valid, params)
+        # The warp is fitted to the table around the first mask, found before the bands were
+        # removed (what is left of the sawtooth between its edges is a smooth slope that can hide
+        # thin cloth). Where the garment found on the flattened map reaches into that table (thin
+        # cloth the first mask missed, lifting the fit), the warp is fitted again around it
+        # (``params.warp_refit_fraction``). A given mask is the table's complement already.
+        grow = np.ones((9, 9), np.uint8)
+        table = valid & ~cv2.dilate(mask.astype(np.uint8), grow).astype(bool)
+        flat = height - _quadratic_surface(height, table)
+        if not given_mask:
+            mask = _segment(flat, valid, params)
+            reached = table & cv2.dilate(mask.astype(np.uint8), grow).astype(bool)
+            if reached.sum() > params.warp_refit_fraction * table.sum():
+                table = valid & ~cv2.dilate(mask.astype(np.uint8), grow).astype(bool)
+                flat = height - _quadratic_surface(height, table)
+                mask = _segment(flat, valid, params)
+        height = flat
     elif params.remove_bands and not given_mask:
         mask = _segment(height, valid, params)
     return height, mask, _table_noise(height, valid, mask)
