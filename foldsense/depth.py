@@ -131,7 +131,7 @@ class DepthParams:
         thin cloth, 1–11 % of its table).
     edge_fraction : float
         A garment pixel must also reach this fraction of the highest smoothed height within
-        two smoothing sigmas, which undoes the swelling of the region around thick cloth.
+        about two smoothing sigmas (a square of the disk's area), which undoes the swelling of the region around thick cloth.
     min_high_m, min_low_m : float
         Floors of the two thresholds (metres), for noise-free input.
     min_garment_area_px : int
@@ -571,7 +571,7 @@ def _segment(height: np.ndarray, valid: np.ndarray, params: DepthParams, smooth:
     The region is found on a strongly smoothed map (the sensor's noise is correlated over a
     few pixels, so only wide smoothing lifts thin cloth out of it). Smoothing widens every
     step by about its sigma, so the region swells around thick cloth; a pixel on the region's
-    rim (within two smoothing sigmas of its edge) therefore also has to reach
+    rim (within about two smoothing sigmas of its edge) therefore also has to reach
     ``params.edge_fraction`` of the highest lightly smoothed height near it, which puts the
     outline back within a pixel or two of the step whatever the cloth's thickness, and cuts the necks by which table noise clings to the garment. Inside the rim,
     wrinkles and hems standing above the cloth do not punch holes. ``allowed`` (bool, the image's
@@ -602,9 +602,12 @@ def _segment(height: np.ndarray, valid: np.ndarray, params: DepthParams, smooth:
     # (the same masks as on the whole image; 21.6 → 15.6 ms per full-resolution call)
     box = grown_box(coarse, radius + 2)
     coarse, fine = coarse[box], fine[box]
-    disk = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * radius + 1, 2 * radius + 1))
-    local_max = cv2.dilate(fine, disk)
-    rim = coarse & ~cv2.erode(coarse.astype(np.uint8), disk).astype(bool)
+    # "near" and "the rim": a square of the disk's area, which OpenCV dilates and erodes
+    # separably (0.13 + 0.05 against 0.97 + 0.32 ms for the 17 px ellipse on a garment's box)
+    half = int(round(radius * np.sqrt(np.pi) / 2))
+    square = np.ones((2 * half + 1, 2 * half + 1), np.uint8)
+    local_max = cv2.dilate(fine, square)
+    rim = coarse & ~cv2.erode(coarse.astype(np.uint8), square).astype(bool)
     mask = coarse & ~(rim & (fine < params.edge_fraction * local_max))
     mask = _largest_seeded(mask, mask)
     if mask is None:
