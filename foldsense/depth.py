@@ -131,7 +131,8 @@ class DepthParams:
         thin cloth, 1–11 % of its table).
     edge_fraction : float
         A garment pixel must also reach this fraction of the highest smoothed height within
-        about two smoothing sigmas (a square of the disk's area), which undoes the swelling of the region around thick cloth.
+        about two smoothing sigmas (a square of that disk's area), which undoes the swelling of
+        the region around thick cloth.
     min_high_m, min_low_m : float
         Floors of the two thresholds (metres), for noise-free input.
     min_garment_area_px : int
