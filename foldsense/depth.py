@@ -813,9 +813,9 @@ def _remove_relief(height: np.ndarray, valid: np.ndarray, mask: np.ndarray, medi
         flat = height - _quadratic_surface(height, table)
         if not given_mask:
             mask = _segment(flat, valid, params)
-            reached = table & cv2.dilate(mask.astype(np.uint8), grow).astype(bool)
-            if reached.sum() > params.warp_refit_fraction * table.sum():
-                table = valid & ~cv2.dilate(mask.astype(np.uint8), grow).astype(bool)
+            grown = cv2.dilate(mask.astype(np.uint8), grow).astype(bool)
+            if (table & grown).sum() > params.warp_refit_fraction * table.sum():
+                table = valid & ~grown
                 flat = height - _quadratic_surface(height, table)
                 mask = _segment(flat, valid, params)
         height = flat

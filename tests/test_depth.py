@@ -143,6 +143,21 @@ def test_thin_garment_filling_a_warped_table_is_found_by_the_second_reading():
     assert (alone.garment_mask & truth).sum() / (alone.garment_mask | truth).sum() < 0.2  # the first reading alone
 
 
+def test_the_warp_is_fitted_again_where_the_garment_reaches_the_first_fits_table():
+    # training seed: 2.0 mm cloth whose thin parts the first mask (before the bands were removed)
+    # missed, so the first warp fit took some of the cloth for table; the garment found on the
+    # flattened map reaches into that table, and the second fit around it finds more of the cloth
+    scene = make_scene(405_025, n_folds=1)
+    truth = scene.garment_mask
+
+    def iou(frame):
+        return (frame.garment_mask & truth).sum() / (frame.garment_mask | truth).sum()
+
+    refit = iou(fs.prepare_depth(scene.depth))
+    once = iou(fs.prepare_depth(scene.depth, params=fs.DepthParams(warp_refit_fraction=np.inf)))
+    assert refit > 0.9 and refit > once + 0.03
+
+
 def test_bad_depth_scale():
     with pytest.raises(fs.DepthValueError, match="depth_scale"):
         fs.as_depth_metres(np.ones((48, 64), np.uint16), depth_scale=0)
