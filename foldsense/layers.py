@@ -309,12 +309,20 @@ def edges_along(mask: np.ndarray, segments: np.ndarray, tol_px: float = 3.0) -> 
     mask = np.asarray(mask, bool)
     if not mask.any() or len(segments) == 0:
         return ()
-    rim = mask & ~cv2.erode(mask.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
+    # on the mask's box grown past the tolerance: the rim lies inside the mask's box, so the
+    # distances there are the whole image's, and a point outside the box is farther than tol_px
+    box = grown_box(mask, int(np.ceil(tol_px)) + 2)
+    inside = mask[box]
+    rim = inside & ~cv2.erode(inside.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
     dist = cv2.distanceTransform((~rim).astype(np.uint8), cv2.DIST_L2, 3)
     seg = np.asarray(segments, float)
     pts = np.stack([seg[:, 0], seg.mean(axis=1), seg[:, 1]], axis=1)  # (N, 3, 2)
     rows, cols = pixel_index(pts, mask.shape)
-    return tuple(int(i) for i in np.flatnonzero((dist[rows, cols] <= tol_px).all(axis=1)))
+    rows, cols = rows - box[0].start, cols - box[1].start
+    in_box = (rows >= 0) & (rows < dist.shape[0]) & (cols >= 0) & (cols < dist.shape[1])
+    near = np.zeros(rows.shape, bool)
+    near[in_box] = dist[rows[in_box], cols[in_box]] <= tol_px
+    return tuple(int(i) for i in np.flatnonzero(near.all(axis=1)))
 
 
 def snap_to_steps(
