@@ -43,7 +43,7 @@ from .edges import Edges
 from .errors import DepthShapeError, ModelError
 from .junctions import Junctions
 from .modelfile import array_digest, check_digest, read_model, shipped_model_path, write_model
-from .raster import column_nanmedian, pixel_index, thinned_at
+from .raster import column_nanmedian, median, pixel_index, thinned_at
 
 __all__ = [
     "CORNER_TYPES",
@@ -388,7 +388,7 @@ def _axis_features(edges, reading, runs, starts, ends, segment) -> np.ndarray:
     prob = np.append(reading.probability, 0.0)
     p_ar = np.where(is_arrow_start, prob[starts], 0.0) + np.where(is_arrow_end, prob[ends], 0.0)
     near = edges.near_height
-    reference = max(float(np.median(near[edges.outline])) if edges.outline.any() else 0.0, 1e-4)
+    reference = max(float(median(near[edges.outline])) if edges.outline.any() else 0.0, 1e-4)
     h_r = np.array([np.average(near[list(r)], weights=np.maximum(length[list(r)], 1e-9)) for r in runs]) / reference
     straight = np.zeros(a)
     for k, r in enumerate(runs):
@@ -473,9 +473,9 @@ def _double_layer_ratio(height: np.ndarray | None, garment_mask: np.ndarray | No
     reference = max(float(np.partition(cloth, middle)[middle]), 1e-4)
     values = _inner_band_heights(height, garment_mask, segment, np.linspace(0.1, 0.9, 24),
                                  np.linspace(*band_px, 8)).reshape(len(segment), -1)
-    median = column_nanmedian(values.T)
+    level = column_nanmedian(values.T)
     has = np.isfinite(values).any(axis=1)
-    out[has] = median[has] / reference
+    out[has] = level[has] / reference
     return np.minimum(np.maximum(out, 0.0), cap)
 
 
@@ -823,7 +823,7 @@ def extend_along_outline(
     ends = [0.0, length]
     walks = ((0, first, slice(first, first + tail), -1), (1, last, slice(last - tail + 1, last + 1), 1))
     for side, start, reference, step in walks:
-        level = float(np.median(inside_height[reference]))
+        level = float(median(inside_height[reference]))
         if not level > 0:
             continue
         i = start

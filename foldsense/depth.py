@@ -40,7 +40,7 @@ from .errors import (
     NoGarmentError,
     NoValidDepthError,
 )
-from .raster import column_trimmed_mean, fill_holes, grown_box, thinned_at
+from .raster import column_trimmed_mean, fill_holes, grown_box, median, thinned_at
 from .types import KINECT, DepthFrame, Intrinsics, TablePlane, readonly
 
 __all__ = [
@@ -231,11 +231,11 @@ def _metres_and_median(depth: np.ndarray, depth_scale: float) -> tuple[np.ndarra
     n_valid = int(valid.sum())
     if n_valid == 0:
         raise NoValidDepthError("depth image has no valid reading (all 0, NaN or inf)")
-    median = float(np.median(thinned_at(metres, valid)))  # a plausibility check: a sample will do
-    if median > _MAX_PLAUSIBLE_DEPTH_M:
+    median_m = float(median(thinned_at(metres, valid)))  # a plausibility check: a sample will do
+    if median_m > _MAX_PLAUSIBLE_DEPTH_M:
         hint = " (float input is read as metres: pass uint16 millimetres or divide by 1000)" if arr.dtype.kind == "f" else ""
-        raise DepthValueError(f"median depth {median:.1f} m is implausible for a table-top scene{hint}")
-    return metres, valid, median
+        raise DepthValueError(f"median depth {median_m:.1f} m is implausible for a table-top scene{hint}")
+    return metres, valid, median_m
 
 
 def _read_array(path: Path, error: type, what: str, key: str | None = None) -> np.ndarray:
@@ -381,7 +381,7 @@ def fit_table_plane(
         below_half = -resid[(resid < 0) & (resid > -3 * sigma)]
         previous_sigma = sigma
         if below_half.size > 10:
-            sigma = max(1.4826 * float(np.median(below_half)), 1e-4)
+            sigma = max(1.4826 * float(median(below_half)), 1e-4)
         if sigma == previous_sigma and np.allclose(best, previous, rtol=1e-12, atol=0.0):
             break  # the same window again: the same plane
     return TablePlane(float(best[0]), float(best[1]), float(best[2]))
@@ -438,7 +438,7 @@ def _mad_sigma(values: np.ndarray) -> float:
     """The normal sigma of ``values``' median absolute deviation (0 if empty)."""
     if values.size == 0:
         return 0.0
-    return 1.4826 * float(np.median(np.abs(values - np.median(values))))
+    return 1.4826 * float(median(np.abs(values - median(values))))
 
 
 def _band_profile(height: np.ndarray, valid: np.ndarray, axis: int, jump_m: float, gap: int = 4) -> np.ndarray:
@@ -492,7 +492,7 @@ def _band_profile(height: np.ndarray, valid: np.ndarray, axis: int, jump_m: floa
     profile = np.zeros(n)
     for i in np.flatnonzero(peak):
         profile[i + gap // 2 + 1 :] += level[i]
-    return profile - np.median(profile)
+    return profile - median(profile)
 
 
 def _quadratic_fit(height: np.ndarray, table: np.ndarray, stride: int = 8) -> tuple[np.ndarray, np.ndarray] | None:
@@ -515,7 +515,7 @@ def _quadratic_fit(height: np.ndarray, table: np.ndarray, stride: int = 8) -> tu
     for _ in range(4):
         resid = values - basis @ coef
         below = -resid[resid < 0]
-        sigma = 1.4826 * float(np.median(below)) if below.size > 10 else 1e-3
+        sigma = 1.4826 * float(median(below)) if below.size > 10 else 1e-3
         keep = (resid > -3 * sigma) & (resid < 2 * sigma)
         if keep.sum() < 12:
             break
@@ -562,7 +562,7 @@ def _lower_sigma(values: np.ndarray, valid: np.ndarray) -> float:
     if values.ndim == 2 and values.size > 80_000:
         values, valid = values[::2, ::2], valid[::2, ::2]
     below = thinned_at(values, valid & (values < 0))
-    return 1.4826 * float(np.median(-below)) if below.size > 10 else 0.0
+    return 1.4826 * float(median(-below)) if below.size > 10 else 0.0
 
 
 def _segment(height: np.ndarray, valid: np.ndarray, params: DepthParams, smooth: np.ndarray | None = None,
@@ -665,9 +665,9 @@ def _table_tails(smooth: np.ndarray, valid: np.ndarray, mask: np.ndarray, params
     """
     finite = np.isfinite(smooth)
     values = thinned_at(smooth, valid & ~mask & finite)
-    median = float(np.percentile(values, 50.0)) if values.size >= 100 else 0.0
+    centre = float(np.percentile(values, 50.0)) if values.size >= 100 else 0.0
     for q in qs:
-        yield float(2.0 * median - np.percentile(values, q)) if values.size >= 100 else 0.0
+        yield float(2.0 * centre - np.percentile(values, q)) if values.size >= 100 else 0.0
     clear = np.nan_to_num(smooth) > params.min_high_m
     table = valid & finite & ~cv2.dilate(clear.astype(np.uint8), np.ones((31, 31), np.uint8)).astype(bool)
     values = thinned_at(smooth, table)

@@ -13,7 +13,7 @@ import cv2
 import numpy as np
 
 from .errors import DepthShapeError
-from .raster import fill_holes, grown_box, pixel_index, thinned_at
+from .raster import fill_holes, grown_box, median, pixel_index, thinned_at
 from .types import Label
 
 __all__ = [
@@ -190,7 +190,7 @@ def double_layer_flap(
     band = middle & (inner > band_px[0]) & (inner < band_px[1]) & garment
     if band.sum() < 10 / f**2:
         return empty
-    h2 = float(np.median(h[band]))
+    h2 = float(median(h[band]))
     if h2 <= 0:
         return empty
     inside = garment & (inner > 0)
@@ -208,7 +208,7 @@ def double_layer_flap(
         rest = inside & ~flap
         if done == level_passes or rest.sum() < 50 / f**2:
             break
-        high, low = float(np.median(thinned_at(h, flap))), float(np.median(thinned_at(h, rest)))
+        high, low = float(median(thinned_at(h, flap))), float(median(thinned_at(h, rest)))
         if high <= low:
             break
         threshold = low + level_split * (high - low)

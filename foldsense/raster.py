@@ -5,7 +5,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-__all__ = ["column_nanmedian", "column_trimmed_mean", "fill_holes", "grown_box", "pixel_index", "thinned", "thinned_at"]
+__all__ = ["column_nanmedian", "column_trimmed_mean", "fill_holes", "grown_box", "median", "pixel_index", "thinned", "thinned_at"]
 
 
 def fill_holes(mask: np.ndarray) -> np.ndarray:
@@ -17,6 +17,24 @@ def fill_holes(mask: np.ndarray) -> np.ndarray:
     padded = np.pad(~np.asarray(mask, bool), 1, constant_values=True).astype(np.uint8)
     cv2.floodFill(padded, None, (0, 0), 2)
     return padded[1:-1, 1:-1] != 2
+
+
+def median(values: np.ndarray):
+    """``np.median(values)`` over all of them, bit for bit, by one partition.
+
+    ``np.median`` of floating values also partitions at the last position to find a NaN, which
+    costs 3–8× the selection itself on the stage's 5,000–40,000-value samples (0.47 against
+    0.09 ms for 31,000 float32). Non-floating input, NaN and empty input go to ``np.median``.
+    """
+    flat = np.asarray(values).ravel()
+    if flat.size == 0 or flat.dtype.kind != "f" or np.isnan(flat).any():
+        return np.median(flat)
+    k = flat.size // 2
+    part = np.partition(flat, k)
+    if flat.size % 2:
+        return part[k]
+    # the two middle values' mean, computed as np.median computes it
+    return np.mean(np.array([part[:k].max(), part[k]], dtype=part.dtype))
 
 
 def grown_box(mask: np.ndarray, pad: int) -> tuple[slice, slice]:

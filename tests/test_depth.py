@@ -7,6 +7,9 @@ from dataclasses import replace
 import cv2
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
 
 import foldsense as fs
 from foldsense.depth import DEPTH_SCALE_TUM
@@ -370,6 +373,24 @@ def test_thinned_at_takes_the_same_values_as_a_boolean_gather():
     for share in (0.01, 0.5, 1.0):
         selection = rng.random(image.shape) < share
         np.testing.assert_array_equal(thinned_at(image, selection), thinned(image[selection]))
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    hnp.arrays(
+        dtype=np.float64,
+        shape=hnp.array_shapes(min_dims=1, max_dims=2, min_side=1, max_side=60),
+        elements=st.one_of(st.floats(-1e3, 1e3), st.sampled_from([0.0, 0.5, np.nan])),
+    ),
+    st.sampled_from([np.float32, np.float64, np.int64]),
+)
+def test_median_is_numpys_bit_for_bit(values, dtype):
+    from foldsense.raster import median
+
+    values = np.nan_to_num(values).astype(dtype) if dtype is np.int64 else values.astype(dtype)
+    got, want = median(values), np.median(values)
+    assert type(got) is type(want)
+    np.testing.assert_array_equal(got, want)
 
 
 def test_column_trimmed_mean_matches_scipy():
