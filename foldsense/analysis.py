@@ -225,7 +225,7 @@ def analyze(
     axes = select_axes(candidates, None if n_folds is None else int(n_folds), axis_model)
     tick("axis")
     affinity = layer_affinity(junctions, beliefs)
-    area = float(frame.garment_mask.sum())
+    area = float(np.count_nonzero(frame.garment_mask))
     graph_result = None
     flap_sources: list[str] = []
     if method == "dfs":

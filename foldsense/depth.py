@@ -228,7 +228,7 @@ def _metres_and_median(depth: np.ndarray, depth_scale: float) -> tuple[np.ndarra
             raise DepthValueError("float depth must not be negative (0 or NaN means no reading)")
 
     valid = np.isfinite(metres)
-    n_valid = int(valid.sum())
+    n_valid = int(np.count_nonzero(valid))
     if n_valid == 0:
         raise NoValidDepthError("depth image has no valid reading (all 0, NaN or inf)")
     median_m = float(median(thinned_at(metres, valid)))  # a plausibility check: a sample will do
@@ -703,7 +703,7 @@ def _segment_off_the_border(height: np.ndarray, valid: np.ndarray, mask: np.ndar
 
     for strict in attempts():
         contact, outline_length = _border_contact(strict, valid)
-        if int(strict.sum()) >= params.min_garment_area_px and contact <= params.max_border_contact * outline_length:
+        if np.count_nonzero(strict) >= params.min_garment_area_px and contact <= params.max_border_contact * outline_length:
             return strict, contact, outline_length
     return None
 
@@ -757,7 +757,7 @@ def _border_contact(mask: np.ndarray, valid: np.ndarray) -> tuple[int, int]:
     inside = mask[box]
     outline = inside & ~cv2.erode(inside.astype(np.uint8), cross, borderType=cv2.BORDER_CONSTANT, borderValue=0).astype(bool)
     near_outside = cv2.dilate(_outside_region(valid, box).astype(np.uint8), cross).astype(bool)
-    return int((outline & near_outside).sum()), int(outline.sum())
+    return int(np.count_nonzero(outline & near_outside)), int(np.count_nonzero(outline))
 
 
 def _as_mask(arr: np.ndarray, what: str) -> np.ndarray:
@@ -814,7 +814,7 @@ def _remove_relief(height: np.ndarray, valid: np.ndarray, mask: np.ndarray, medi
         if not given_mask:
             mask = _segment(flat, valid, params)
             grown = cv2.dilate(mask.astype(np.uint8), grow).astype(bool)
-            if (table & grown).sum() > params.warp_refit_fraction * table.sum():
+            if np.count_nonzero(table & grown) > params.warp_refit_fraction * np.count_nonzero(table):
                 table = valid & ~grown
                 flat = height - _quadratic_surface(height, table)
                 mask = _segment(flat, valid, params)
@@ -872,9 +872,10 @@ def prepare_depth(
     """
     metres, valid, median_depth = _metres_and_median(depth, depth_scale)
     given = None if garment_mask is None else _given_mask(garment_mask, metres.shape)
-    if valid.mean() < params.min_valid_fraction:
+    valid_share = np.count_nonzero(valid) / valid.size
+    if valid_share < params.min_valid_fraction:
         raise NoValidDepthError(
-            f"only {valid.mean():.1%} of pixels have a reading (need {params.min_valid_fraction:.0%})"
+            f"only {valid_share:.1%} of pixels have a reading (need {params.min_valid_fraction:.0%})"
         )
     plane = fit_table_plane(metres, params=params, rng=rng)
     height = plane.height(metres, intrinsics)
@@ -890,13 +891,13 @@ def prepare_depth(
         # lifts the first mask's thresholds above the garment: the mask is a blob of relief and
         # the warp fit then takes the garment's height. Lower thresholds find it (with some
         # relief); of the two readings, the one leaving the flatter table stands.
-        if relaxed.sum() > params.retry_area_ratio * max(int(first.sum()), 1):
+        if np.count_nonzero(relaxed) > params.retry_area_ratio * max(np.count_nonzero(first), 1):
             flat_b, mask_b, noise_b = _remove_relief(height, valid, relaxed, median_depth, params, False)
             if noise_b < noise:
                 flat, mask, noise, second = flat_b, mask_b, noise_b, True
         height = flat
 
-    area = int(mask.sum())
+    area = int(np.count_nonzero(mask))
     if area < params.min_garment_area_px:
         found = "the garment mask passed in has" if given is not None else "the largest raised region has"
         raise NoGarmentError(
@@ -910,7 +911,7 @@ def prepare_depth(
             mask, contact, outline_length = retry
             noise = _table_noise(height, valid, mask)
     if contact > params.max_border_contact * outline_length:
-        area = int(mask.sum())
+        area = int(np.count_nonzero(mask))
         # a small region reaching the border on a noisy table is more often the table's bands or
         # warp than cloth (thin garments filling the view are lost so: see the README)
         small = area < 5 * params.min_garment_area_px

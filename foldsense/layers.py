@@ -253,8 +253,8 @@ def reconcile_flap(chain_layer: np.ndarray, double_layer: np.ndarray, *, min_iou
         raise DepthShapeError(f"the chain's flap has shape {chain_layer.shape}, the double layer {double_layer.shape}")
     if not double_layer.any():
         return chain_layer.copy()
-    union = (chain_layer | double_layer).sum()
-    if (chain_layer & double_layer).sum() >= min_iou * union:
+    union = np.count_nonzero(chain_layer | double_layer)
+    if np.count_nonzero(chain_layer & double_layer) >= min_iou * union:
         return chain_layer.copy()
     return chain_layer & double_layer
 
