@@ -376,12 +376,11 @@ def snap_to_steps(
     h = np.nan_to_num(np.asarray(height, np.float32)[box])
     smooth = cv2.GaussianBlur(h, (0, 0), smoothing_px)
     inside = layer[box].copy()
-    near = np.ones((2 * int(round(band_px * np.sqrt(np.pi) / 2)) + 1,) * 2, np.uint8)
-    # The band (band_px from the boundary) and the rings' outer limit (2 × band_px): squares of
-    # the disks' areas, which OpenCV dilates and erodes separably (0.05 against 0.41 ms for the
-    # 17 px ellipse on a 360 × 340 box). On 150 one-fold training scenes (416,000–) the flaps'
-    # median IoU with the ellipses' was 0.997 for the outer limit (least 0.973) and 0.995 more for
-    # the band (least 0.920); no flap's score changed either time (dfs and graph).
+    near = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * band_px + 1,) * 2)
+    # The rings' outer limit, 2 × band_px from the boundary: a square of the disk's area, which
+    # OpenCV dilates and erodes separably (0.05 against 0.41 ms for the 17 px ellipse on a
+    # 360 × 340 box). On 150 one-fold training scenes (416,000–) the flaps' median IoU with the
+    # ellipse's was 0.997 (least 0.973), no flap's score changed (dfs and graph).
     far_half = int(round(2 * band_px * np.sqrt(np.pi) / 2))
     far = np.ones((2 * far_half + 1,) * 2, np.uint8)
 
