@@ -223,6 +223,15 @@ def test_edges_along_a_mask_rim():
     segments = np.array([[[20, 20], [60, 20]], [[60, 60], [60, 20]], [[30, 40], [50, 40]], [[20, 80], [60, 80]]], float)
     assert edges_along(mask, segments) == (0, 1)
     assert edges_along(np.zeros_like(mask), segments) == ()
+    # 2 px outside the rim is within the 3 px tolerance, 5 px is not (the distances are read on
+    # the mask's box grown past the tolerance); a mask on the image's border and a segment's end
+    # beyond the image (clamped to it)
+    near = np.array([[[18, 25], [18, 55]], [[15, 25], [15, 55]]], float)
+    assert edges_along(mask, near) == (0,)
+    border = np.zeros((100, 100), bool)
+    border[0:40, 0:40] = True
+    along = np.array([[[39, 0], [39, 39]], [[-5, 39], [39, 39]], [[70, 70], [90, 90]]], float)
+    assert edges_along(border, along) == (0, 1)
 
 
 def test_a_flap_boundary_moves_onto_its_height_step_and_nowhere_else():
