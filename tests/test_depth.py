@@ -393,6 +393,20 @@ def test_median_is_numpys_bit_for_bit(values, dtype):
     np.testing.assert_array_equal(got, want)
 
 
+def test_fill_holes_matches_scipy():
+    from scipy import ndimage
+
+    from foldsense.raster import fill_holes
+
+    rng = np.random.default_rng(0)
+    for share in (0.2, 0.5, 0.8):
+        mask = rng.random((90, 120)) < share
+        mask[:, 0] = True  # a region reaching the border
+        np.testing.assert_array_equal(fill_holes(mask), ndimage.binary_fill_holes(mask))
+        view = mask[5:80:2, 3:110]  # not contiguous
+        np.testing.assert_array_equal(fill_holes(view), ndimage.binary_fill_holes(view))
+
+
 def test_column_trimmed_mean_matches_scipy():
     from scipy.stats import trim_mean
 
