@@ -40,7 +40,7 @@ from .errors import (
     NoGarmentError,
     NoValidDepthError,
 )
-from .raster import column_trimmed_mean, fill_holes, grown_box, median, thinned_at
+from .raster import column_trimmed_mean, fill_holes, grown_box, median, square_of_disk, thinned_at
 from .types import KINECT, DepthFrame, Intrinsics, TablePlane, readonly
 
 __all__ = [
@@ -603,10 +603,9 @@ def _segment(height: np.ndarray, valid: np.ndarray, params: DepthParams, smooth:
     # (the same masks as on the whole image; 21.6 → 15.6 ms per full-resolution call)
     box = grown_box(coarse, radius + 2)
     coarse, fine = coarse[box], fine[box]
-    # "near" and "the rim": a square of the disk's area, which OpenCV dilates and erodes
-    # separably (0.13 + 0.05 against 0.97 + 0.32 ms for the 17 px ellipse on a garment's box)
-    half = int(round(radius * np.sqrt(np.pi) / 2))
-    square = np.ones((2 * half + 1, 2 * half + 1), np.uint8)
+    # "near" and "the rim": a square of the disk's area (0.13 + 0.05 against 0.97 + 0.32 ms for
+    # the 17 px ellipse on a garment's box)
+    square = square_of_disk(radius)
     local_max = cv2.dilate(fine, square)
     rim = coarse & ~cv2.erode(coarse.astype(np.uint8), square).astype(bool)
     mask = coarse & ~(rim & (fine < params.edge_fraction * local_max))

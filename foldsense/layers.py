@@ -13,7 +13,7 @@ import cv2
 import numpy as np
 
 from .errors import DepthShapeError
-from .raster import fill_holes, grown_box, median, pixel_index, thinned_at
+from .raster import fill_holes, grown_box, median, pixel_index, square_of_disk, thinned_at
 from .types import Label
 
 __all__ = [
@@ -377,12 +377,11 @@ def snap_to_steps(
     smooth = cv2.GaussianBlur(h, (0, 0), smoothing_px)
     inside = layer[box].copy()
     near = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * band_px + 1,) * 2)
-    # The rings' outer limit, 2 × band_px from the boundary: a square of the disk's area, which
-    # OpenCV dilates and erodes separably (0.05 against 0.41 ms for the 17 px ellipse on a
-    # 360 × 340 box). On 150 one-fold training scenes (416,000–) the flaps' median IoU with the
-    # ellipse's was 0.997 (least 0.973), no flap's score changed (dfs and graph).
-    far_half = int(round(2 * band_px * np.sqrt(np.pi) / 2))
-    far = np.ones((2 * far_half + 1,) * 2, np.uint8)
+    # The rings' outer limit, 2 × band_px from the boundary: a square of the disk's area (0.05
+    # against 0.41 ms for the 17 px ellipse on a 360 × 340 box). On 150 one-fold training scenes
+    # (416,000–) the flaps' median IoU with the ellipse's was 0.997 (least 0.973), no flap's score
+    # changed (dfs and graph).
+    far = square_of_disk(2 * band_px)
 
     window = (2 * window_px + 1,) * 2
 

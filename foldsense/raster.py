@@ -5,7 +5,8 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-__all__ = ["column_nanmedian", "column_trimmed_mean", "fill_holes", "grown_box", "median", "pixel_index", "thinned", "thinned_at"]
+__all__ = ["column_nanmedian", "column_trimmed_mean", "fill_holes", "grown_box", "median", "pixel_index", "square_of_disk", "thinned",
+           "thinned_at"]
 
 
 def fill_holes(mask: np.ndarray) -> np.ndarray:
@@ -37,6 +38,13 @@ def median(values: np.ndarray):
         return part[k]
     # the two middle values' mean, computed as np.median computes it
     return np.mean(np.array([part[:k].max(), part[k]], dtype=part.dtype))
+
+
+def square_of_disk(radius_px: float) -> np.ndarray:
+    """A square structuring element (uint8 ones, odd side) of about a disk's area, in place of
+    OpenCV's ellipse: a square it dilates and erodes separably, 8× cheaper for a 17 px disk."""
+    half = int(round(radius_px * np.sqrt(np.pi) / 2))
+    return np.ones((2 * half + 1, 2 * half + 1), np.uint8)
 
 
 def grown_box(mask: np.ndarray, pad: int) -> tuple[slice, slice]:
