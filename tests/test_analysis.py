@@ -49,7 +49,7 @@ def test_result_contract(result, scene_one_fold):
     json.dumps(result.to_dict())  # JSON-ready
 
 
-@pytest.mark.parametrize(("method", "min_axes", "min_flaps"), [("dfs", 12, 9), ("graph", 12, 9)])
+@pytest.mark.parametrize(("method", "min_axes", "min_flaps"), [("dfs", 12, 10), ("graph", 12, 10)])
 def test_clean_scenes_end_to_end(clean_scenes, method, min_axes, min_flaps):
     outcomes = []
     for scene in clean_scenes:
@@ -61,10 +61,11 @@ def test_clean_scenes_end_to_end(clean_scenes, method, min_axes, min_flaps):
     flaps = sum(o.flaps_correct for o in outcomes)
     # the floors are the last measurement (the models trained on 1000 scenes, the edges' 3 px
     # Douglas-Peucker floor, the bands' jumps read from trimmed means, the depth stage's thinner
-    # sampling): 12 analysed; dfs 12 axes right and 9 flaps with IoU >= 0.8, graph 12 and 9 (before
-    # the thinner sampling dfs 10, its 500,003 at 0.939 against the graph's reading 0.787, which it
-    # now shares; with the bands' medians dfs 9 and graph 10, graph's 500,003 at 0.822; with the
-    # 2 px floor dfs 10 and graph 9; with the 300-scene models graph 8)
+    # sampling, one warp fit and squares for its ellipses, the models retrained on it): 12
+    # analysed; dfs 12 axes right and 10 flaps with IoU >= 0.8, graph 12 and 10 (with the thinner
+    # sampling alone dfs and graph 9, 500,003 at 0.787; before it dfs 10; with the bands' medians
+    # dfs 9 and graph 10, graph's 500,003 at 0.822; with the 2 px floor dfs 10 and graph 9; with the
+    # 300-scene models graph 8)
     assert len(outcomes) >= 12
     assert axes >= min_axes
     assert flaps >= min_flaps
