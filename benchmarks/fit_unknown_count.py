@@ -4,9 +4,10 @@
 
 With ``n_folds=None`` the graph picks the hypothesis (a set of 0, 1 or 2 axis candidates) that
 maximises ``β · log Z_h + log prior(h)``, the prior holding the SVM's probabilities and the spec's
-``count_prior``. Every hypothesis's log Z and log prior are in the result
+``count_prior``. Every solved hypothesis's log Z and log prior are in the result
 (:class:`~foldsense.graph.GraphResult`), so one ``analyze`` per scene scores any β and count
-prior: for unfolded, one-fold and two-fold training scenes (seeds from ``--first-seeds``, never
+prior (over the hypotheses the spec's ``prior_gap`` let through: offsets of more than that gap
+would want others solved too): for unfolded, one-fold and two-fold training scenes (seeds from ``--first-seeds``, never
 the evaluation seeds) this prints how many get the exact axis set (as many axes as folds, each
 within the evaluation's tolerance of a true one) over a grid of β and of log offsets added to the
 prior of one and of two axes. The axes are lengthened as :func:`foldsense.analyze` reports them.
