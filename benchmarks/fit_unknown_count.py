@@ -20,8 +20,8 @@ import argparse
 import numpy as np
 
 import foldsense as fs
-from foldsense.axis import lengthen_axis, segment_hausdorff
-from foldsense.evaluate import AXIS_MATCH_FRAC, TRAIN_SEEDS
+from foldsense.axis import lengthen_axis
+from foldsense.evaluate import AXIS_MATCH_FRAC, TRAIN_SEEDS, match_axes
 from foldsense.graph import load_spec
 from foldsense.synth import SceneConfig, make_scene
 from foldsense.training import garment_extent_px
@@ -31,18 +31,12 @@ OFFSETS = ((0.0, 0.0), (-0.25, 0.0), (0.25, 0.0), (0.0, -0.5), (0.25, 0.25), (0.
 
 
 def _exact(scene, result, combo) -> bool:
-    """Whether the hypothesis's axes are the scene's, one for one."""
+    """Whether the hypothesis's axes are the scene's, one for one (matched as the evaluation does)."""
     if len(combo) != scene.n_folds:
         return False
-    tol = AXIS_MATCH_FRAC * garment_extent_px(scene.garment_mask)
-    cand, used = result.axis_set.candidates, set()
-    for i in combo:
-        axis = lengthen_axis(result.frame.height, result.frame.garment_mask, result.edge_set, cand.segment[i])
-        dist = [segment_hausdorff(axis, t) if j not in used else np.inf for j, t in enumerate(scene.axes)]
-        if not dist or min(dist) > tol:
-            return False
-        used.add(int(np.argmin(dist)))
-    return True
+    cand = result.axis_set.candidates
+    axes = [lengthen_axis(result.frame.height, result.frame.garment_mask, result.edge_set, cand.segment[i]) for i in combo]
+    return len(match_axes(axes, scene.axes, AXIS_MATCH_FRAC * garment_extent_px(scene.garment_mask))) == len(combo)
 
 
 def main() -> None:
@@ -56,8 +50,7 @@ def main() -> None:
         if first not in TRAIN_SEEDS or first + args.n - 1 not in TRAIN_SEEDS:
             raise SystemExit(f"seeds must lie in the training range {TRAIN_SEEDS}")
     spec = load_spec(args.spec)
-    count_prior = np.log(np.maximum(np.asarray(spec.count_prior, float), 1e-12))
-    scenes = []  # (folds, axes per hypothesis, log prior less the count prior, log Z, exact per hypothesis)
+    scenes = []  # (folds, axes per hypothesis, log prior, log Z, exact per hypothesis)
     for folds, first in enumerate(args.first_seeds):
         for seed in range(first, first + args.n):
             scene = make_scene(seed, SceneConfig(n_folds=folds))
@@ -67,9 +60,9 @@ def main() -> None:
                 continue
             g = result.graph_result
             k = np.array([len(h) for h in g.hypotheses], int)
-            base = g.hypothesis_log_prior - (count_prior[np.minimum(k, 2)] if spec.has("axis_count") else 0.0)
             exact = np.array([_exact(scene, result, h) for h in g.hypotheses], bool)
-            scenes.append((folds, k, base, np.asarray(g.hypothesis_log_evidence, float), exact))
+            scenes.append((folds, k, np.asarray(g.hypothesis_log_prior, float), np.asarray(g.hypothesis_log_evidence, float),
+                           exact))
     totals = np.bincount([s[0] for s in scenes], minlength=3)
     print(f"spec {spec.name}: {len(scenes)} scenes (unfolded / one / two folds {' / '.join(map(str, totals))}); "
           f"now beta {spec.evidence_temperature}, count prior {list(spec.count_prior)}")
@@ -77,10 +70,8 @@ def main() -> None:
     for beta in BETAS:
         for d1, d2 in OFFSETS:
             right = np.zeros(3, int)
-            for folds, k, base, log_z, exact in scenes:
-                score = beta * log_z + base + np.where(k == 1, d1, 0.0) + np.where(k == 2, d2, 0.0)
-                if spec.has("axis_count"):
-                    score = score + count_prior[np.minimum(k, 2)]
+            for folds, k, log_prior, log_z, exact in scenes:
+                score = beta * log_z + log_prior + np.where(k == 1, d1, 0.0) + np.where(k == 2, d2, 0.0)
                 right[folds] += bool(exact[int(np.argmax(score))]) if len(k) else folds == 0
             print(f"  {beta:5.2f}  {d1:9.2f}  {d2:9.2f}   {right[0]:8d} / {right[1]:3d} / {right[2]:3d}   {right.sum():5d}")
 

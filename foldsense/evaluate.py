@@ -26,6 +26,7 @@ __all__ = [
     "AXIS_MATCH_FRAC",
     "FLAP_IOU",
     "SceneOutcome",
+    "match_axes",
     "score_scene",
     "PipelineReport",
     "evaluate_pipeline",
@@ -249,20 +250,31 @@ def expected_calibration_error(probability: np.ndarray, truth: np.ndarray, bins:
     return float(err)
 
 
-def score_scene(scene, analysis) -> SceneOutcome:
-    """Match an :class:`~foldsense.analysis.Analysis` to a scene's truth (Hungarian-free: greedy by distance)."""
+def match_axes(axes, true_axes, tol_px: float) -> list[tuple[int, int]]:
+    """Pair predicted axes with true ones, greedily in the predicted order (Hungarian-free): each
+    takes the nearest true axis not yet taken, by symmetric Hausdorff distance, if it is within
+    ``tol_px``. Returns (predicted index, true index) pairs."""
     from .axis import segment_hausdorff
-    from .training import axis_truth, garment_extent_px
 
-    tol = AXIS_MATCH_FRAC * garment_extent_px(scene.garment_mask)
     used: set[int] = set()
-    matched, correct, ious = 0, 0, []
-    for k, axis in enumerate(analysis.axes):
-        dist = [segment_hausdorff(axis, t) if i not in used else np.inf for i, t in enumerate(scene.axes)]
-        if not dist or min(dist) > tol:
+    pairs = []
+    for k, axis in enumerate(axes):
+        dist = [segment_hausdorff(axis, t) if i not in used else np.inf for i, t in enumerate(true_axes)]
+        if not dist or min(dist) > tol_px:
             continue
         i = int(np.argmin(dist))
         used.add(i)
+        pairs.append((k, i))
+    return pairs
+
+
+def score_scene(scene, analysis) -> SceneOutcome:
+    """Match an :class:`~foldsense.analysis.Analysis` to a scene's truth (:func:`match_axes`)."""
+    from .training import axis_truth, garment_extent_px
+
+    tol = AXIS_MATCH_FRAC * garment_extent_px(scene.garment_mask)
+    matched, correct, ious = 0, 0, []
+    for k, i in match_axes(analysis.axes, scene.axes, tol):
         matched += 1
         pred, true = analysis.layers[k], scene.layers[i]
         iou = float((pred & true).sum() / max((pred | true).sum(), 1))
