@@ -83,6 +83,12 @@ class DepthParams:
     ransac_below_penalty : float
         Score penalty per point lying below a hypothesis by more than the threshold: nothing
         lies under the table, so the lowest well-supported plane wins.
+    off_table_m : float
+        Readings lying more than this far below the table plane (metres) are not the table but
+        what lies past its edge (the floor, where the table does not fill the view): they count
+        neither for nor against a plane hypothesis, and after the fit they are treated as
+        missing readings. Far above a real table's warp (its frames reach 14 mm under their
+        plane) and far below any floor (tens of centimetres).
     remove_bands : bool
         Subtract the sensor's banding (column, or row, offsets).
     remove_warp : bool
@@ -149,6 +155,7 @@ class DepthParams:
     ransac_iterations: int = 256
     ransac_threshold_m: float = 0.003
     ransac_below_penalty: float = 3.0
+    off_table_m: float = 0.05
     remove_bands: bool = True
     remove_warp: bool = True
     band_jump_m: float = 0.001
@@ -311,7 +318,7 @@ def load_mask(path: str | Path, /) -> np.ndarray:
 def _plane_samples(depth: np.ndarray, stride: int) -> tuple[np.ndarray, np.ndarray]:
     """Pixel coordinates (n, 3) as (x, y, 1) and depths (n,) of valid pixels on a grid."""
     sub = depth[::stride, ::stride]
-    ys, xs = np.nonzero(np.isfinite(sub))
+    ys, xs = np.nonzero(np.isfinite(sub) & (sub > 0))
     coords = np.stack([xs * stride, ys * stride, np.ones_like(xs)], axis=1).astype(np.float64)
     return coords, sub[ys, xs].astype(np.float64)
 
@@ -333,9 +340,10 @@ def fit_table_plane(
     Parameters
     ----------
     depth : (H, W) float array
-        Depth in metres, NaN where missing (the output of :func:`as_depth_metres`).
+        Depth in metres, NaN (or 0) where missing (the output of :func:`as_depth_metres`).
     params : DepthParams
-        ``ransac_iterations``, ``ransac_threshold_m`` and ``ransac_below_penalty`` are used.
+        ``ransac_iterations``, ``ransac_threshold_m``, ``ransac_below_penalty`` and
+        ``off_table_m`` are used.
     rng : Generator, int or None
         Randomness of the RANSAC draws.
 
@@ -365,7 +373,11 @@ def fit_table_plane(
         far_end = np.where(z_s > t, 1.0 / np.maximum(z_s - t, 0.0), np.inf)[:, None]
     near_end = (1.0 / (z_s + t))[:, None]
     inliers = np.count_nonzero((inverse > near_end) & (inverse < far_end), axis=0)
-    below = np.count_nonzero((inverse > far_end) | (inverse < 0.0), axis=0)
+    # ... but a point more than ``off_table_m`` below is past the table's edge, not under it
+    off = params.off_table_m
+    with np.errstate(divide="ignore"):
+        off_end = np.where(z_s > off, 1.0 / np.maximum(z_s - off, 0.0), np.inf)[:, None]
+    below = np.count_nonzero(((inverse > far_end) & (inverse < off_end)) | (inverse < 0.0), axis=0)
     best = planes[np.argmax(inliers - params.ransac_below_penalty * below)]
 
     sigma = t / 2
@@ -878,6 +890,11 @@ def prepare_depth(
         )
     plane = fit_table_plane(metres, params=params, rng=rng)
     height = plane.height(metres, intrinsics)
+    # past the table's edge (the floor): no reading of the table or the garment
+    off_table = valid & (height < -params.off_table_m)
+    if off_table.any():
+        valid = valid & ~off_table
+        height[off_table] = np.nan
 
     second = False
     if given is not None:

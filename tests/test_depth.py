@@ -252,6 +252,33 @@ def test_plane_fit_when_the_garment_covers_most_of_the_view():
     assert frame.garment_mask[40:440, 60:580].mean() > 0.99
     assert frame.garment_mask.sum() < 1.01 * 400 * 520
 
+@pytest.mark.parametrize("floor_share", [0.1, 0.4])
+def test_the_floor_past_the_tables_edge_is_no_reading(scene_one_fold, floor_share):
+    # the table ends in a straight line across the view, the floor 0.75 m further: even where the
+    # floor is nearly half the view, the table is the plane, the floor no reading, and the garment
+    # the one found on a table filling the view
+    scene = scene_one_fold
+    cols = np.nonzero(scene.garment_mask.any(axis=0))[0]
+    width = int(floor_share * scene.depth.shape[1])
+    floor = np.zeros(scene.depth.shape, bool)
+    room_left, room_right = cols.min(), scene.depth.shape[1] - 1 - cols.max()
+    assert max(room_left, room_right) > width + 10
+    if room_left > room_right:
+        floor[:, :width] = True
+    else:
+        floor[:, -width:] = True
+    depth = scene.depth.copy()
+    depth[floor] += 0.75
+    plain, frame = fs.prepare_depth(scene.depth), fs.prepare_depth(depth)
+    both = frame.valid & plain.valid
+    assert np.quantile(np.abs(frame.height[both] - plain.height[both]), 0.99) < 5e-4
+    assert not frame.valid[floor].any()
+    assert np.isnan(frame.height[floor]).all()
+    g, m = plain.garment_mask, frame.garment_mask
+    assert (g & m).sum() / (g | m).sum() > 0.97
+    assert frame.noise_sigma == pytest.approx(plain.noise_sigma, rel=0.1)
+
+
 
 def test_inverse_depth_plane_is_exact():
     plane = fs.TablePlane.from_normal_distance(np.array([0.1, -0.05, 1.0]), 0.85)
