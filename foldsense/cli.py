@@ -192,7 +192,7 @@ def main(argv: list[str] | None = None) -> int:
 
             first_seed = EVAL_SEEDS.start if args.first_seed is None else args.first_seed
             if args.stage == "pipeline":
-                from .evaluate import evaluate_methods, hard_config, side_by_side_markdown
+                from .evaluate import evaluate_methods, hard_config, paired_markdown, side_by_side_markdown
 
                 methods = tuple(m.strip() for m in args.method.split(",") if m.strip())
                 config = hard_config(args.folds) if args.hard else None
@@ -209,6 +209,8 @@ def main(argv: list[str] | None = None) -> int:
                     print()
                 if len(reports) > 1:
                     print(side_by_side_markdown(reports))
+                    print()
+                    print(paired_markdown(reports))
             elif args.stage == "depth":
                 print(evaluate_depth(args.n, n_folds=args.folds, first_seed=first_seed).markdown())
             else:

@@ -33,6 +33,9 @@ __all__ = [
     "evaluate_methods",
     "hard_config",
     "side_by_side_markdown",
+    "PairedDifference",
+    "paired_difference",
+    "paired_markdown",
     "expected_calibration_error",
 ]
 
@@ -311,6 +314,22 @@ class PipelineReport:
     def scored(self) -> list:
         return [o for o in self.outcomes if o.error is None]
 
+    def per_scene(self) -> dict:
+        """Each scene-level row as a bool array over :attr:`outcomes`, in their order (a refused
+        scene is a miss): ``axis_at_least_one``, ``axis_all``, ``axis_exact_set``,
+        ``upper_at_least_one``, ``upper_all``. Two reports on the same scenes pair up row by row
+        (:func:`paired_difference`)."""
+        def hits(test) -> np.ndarray:
+            return np.array([o.error is None and bool(test(o)) for o in self.outcomes], bool)
+
+        return {
+            "axis_at_least_one": hits(lambda o: o.axes_matched >= 1),
+            "axis_all": hits(lambda o: o.axes_matched >= o.n_true),
+            "axis_exact_set": hits(lambda o: o.exact_axis_set),
+            "upper_at_least_one": hits(lambda o: o.flaps_correct >= 1),
+            "upper_all": hits(lambda o: o.flaps_correct >= o.n_true),
+        }
+
     def rates(self) -> dict:
         ok = self.scored
         n = max(len(self.outcomes), 1)  # a scene the pipeline refused counts as a miss
@@ -326,11 +345,7 @@ class PipelineReport:
             "svm_precision": precision,
             "svm_recall": recall,
             "svm_f1": 2 * precision * recall / max(precision + recall, 1e-12),
-            "axis_at_least_one": sum(o.axes_matched >= 1 for o in ok) / n,
-            "axis_all": sum(o.axes_matched >= o.n_true for o in ok) / n,
-            "axis_exact_set": sum(o.exact_axis_set for o in ok) / n,
-            "upper_at_least_one": sum(o.flaps_correct >= 1 for o in ok) / n,
-            "upper_all": sum(o.flaps_correct >= o.n_true for o in ok) / n,
+            **{row: float(hits.sum()) / n for row, hits in self.per_scene().items()},
             "upper_given_axis": (sum(o.flaps_correct for o in ok) / max(sum(o.axes_matched for o in ok), 1)),
             "ms_median": float(np.median(total)) if total else float("nan"),
             "upper_ece": expected_calibration_error(np.concatenate([o.upper_probability for o in ok] or [np.zeros(0)]),
@@ -440,6 +455,109 @@ def evaluate_methods(
                 continue
             outcomes[m].append(score_scene(scene, result))
     return {m: PipelineReport(m, n_folds, unknown_folds, tuple(o), true_mask, first_seed) for m, o in outcomes.items()}
+
+
+@dataclass(frozen=True, slots=True)
+class PairedDifference:
+    """One row of two methods on the same scenes: ``method`` − ``baseline``.
+
+    Attributes
+    ----------
+    n : int
+        Scenes.
+    baseline_rate, method_rate : float
+        The row's rate for each (fractions).
+    difference, low, high : float
+        ``method_rate − baseline_rate`` and its paired-bootstrap confidence interval.
+    method_only, baseline_only : int
+        Scenes right for one method and not the other (the discordant pairs).
+    p_value : float
+        Exact two-sided McNemar test: a binomial test of ``method_only`` of the discordant scenes
+        at one half (1 with no discordant scene).
+    """
+
+    n: int
+    baseline_rate: float
+    method_rate: float
+    difference: float
+    low: float
+    high: float
+    method_only: int
+    baseline_only: int
+    p_value: float
+
+
+def paired_difference(baseline: np.ndarray, method: np.ndarray, *, level: float = 0.95, n_boot: int = 20_000,
+                      rng: np.random.Generator | int | None = 0) -> PairedDifference:
+    """How much better ``method`` is than ``baseline`` on the same scenes, and how sure that is.
+
+    Parameters
+    ----------
+    baseline, method : (n,) bool
+        Per-scene hits of the two methods, scene for scene (:meth:`PipelineReport.per_scene`).
+    level : float
+        Coverage of the confidence interval.
+    n_boot : int
+        Bootstrap resamples of the scenes (drawn as multinomial counts of the three kinds of
+        pair — method alone right, baseline alone right, tied — which is the paired bootstrap
+        exactly).
+    rng : Generator, int or None
+
+    Returns
+    -------
+    PairedDifference
+
+    Raises
+    ------
+    ValueError
+        The two arrays differ in length or are empty.
+    """
+    from scipy.stats import binomtest
+
+    a, b = np.asarray(baseline, bool).ravel(), np.asarray(method, bool).ravel()
+    if a.shape != b.shape or a.size == 0:
+        raise ValueError(f"paired_difference needs two equally long, non-empty per-scene arrays, got {a.size} and {b.size}")
+    n = a.size
+    method_only, baseline_only = int(np.count_nonzero(b & ~a)), int(np.count_nonzero(a & ~b))
+    counts = np.random.default_rng(rng).multinomial(n, [method_only / n, baseline_only / n, 1 - (method_only + baseline_only) / n],
+                                                    size=n_boot)
+    boot = (counts[:, 0] - counts[:, 1]) / n
+    low, high = np.quantile(boot, [(1 - level) / 2, (1 + level) / 2])
+    discordant = method_only + baseline_only
+    p = float(binomtest(method_only, discordant, 0.5).pvalue) if discordant else 1.0
+    return PairedDifference(n, float(a.mean()), float(b.mean()), (method_only - baseline_only) / n, float(low), float(high),
+                            method_only, baseline_only, p)
+
+
+_PAIRED_ROWS = {"axis_at_least_one": "axis ≥ 1", "axis_all": "axes all", "axis_exact_set": "exact axis set",
+                "upper_at_least_one": "upper ≥ 1", "upper_all": "upper all"}
+
+
+def paired_markdown(reports: dict, *, level: float = 0.95) -> str:
+    """Every other method against the first (the baseline), row by row on the same scenes: the
+    difference with its paired-bootstrap interval, the scenes each alone got right, and the exact
+    McNemar p (:func:`paired_difference`). Rows the configuration makes trivial (one fold's
+    "all" rows repeat its "≥ 1" rows; unfolded garments have only the exact set) are left out."""
+    names = list(reports)
+    base = reports[names[0]]
+    k, unknown = base.n_folds, base.unknown_folds
+    rows = ["axis_exact_set"] if k == 0 else (["axis_at_least_one", "upper_at_least_one"] if k == 1 else list(_PAIRED_ROWS))
+    if unknown and k > 0 and "axis_exact_set" not in rows:
+        rows.insert(1, "axis_exact_set")
+    lines = [f"Paired on the same scenes, against `{names[0]}` ({level:.0%} interval of the difference, paired bootstrap; "
+             "exact McNemar test on the scenes only one method got right):", "",
+             "| row | method | its rate | the baseline's | difference | right for the method alone / the baseline alone | p |",
+             "|---|---|---|---|---|---|---|"]
+    base_hits = base.per_scene()
+    for name in names[1:]:
+        hits = reports[name].per_scene()
+        if [o.seed for o in reports[name].outcomes] != [o.seed for o in base.outcomes]:
+            raise ValueError(f"{name!r} and {names[0]!r} were not run on the same scenes")
+        for row in rows:
+            d = paired_difference(base_hits[row], hits[row], level=level)
+            lines.append(f"| {_PAIRED_ROWS[row]} | {name} | {d.method_rate:.1%} | {d.baseline_rate:.1%} | "
+                         f"{d.difference:+.1%} [{d.low:+.1%}, {d.high:+.1%}] | {d.method_only} / {d.baseline_only} | {d.p_value:.2f} |")
+    return "\n".join(lines)
 
 
 def side_by_side_markdown(reports: dict) -> str:

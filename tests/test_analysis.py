@@ -249,7 +249,7 @@ def test_evaluation_with_the_true_garment_masks():
 
 
 def test_methods_side_by_side_on_the_same_scenes():
-    from foldsense.evaluate import evaluate_methods, side_by_side_markdown
+    from foldsense.evaluate import evaluate_methods, paired_markdown, side_by_side_markdown
 
     reports = evaluate_methods(2, methods=("dfs", "graph:no_triads"), n_folds=1)
     assert list(reports) == ["dfs", "graph:no_triads"]
@@ -262,6 +262,32 @@ def test_methods_side_by_side_on_the_same_scenes():
         assert 0.0 <= rates["upper_ece"] <= 1.0 and rates["upper_edges"] > 0
     table = side_by_side_markdown(reports)
     assert "| dfs |" in table and "| graph:no_triads |" in table and "| paper |" in table
+    for report in reports.values():
+        rates, hits = report.rates(), report.per_scene()
+        assert all(rates[row] == pytest.approx(h.mean()) for row, h in hits.items())
+    paired = paired_markdown(reports)
+    assert paired.count("| graph:no_triads |") == 2  # one fold: the axis and upper rows
+
+
+def test_paired_difference_counts_the_discordant_scenes_and_brackets_the_difference():
+    from scipy.stats import binomtest
+
+    from foldsense.evaluate import paired_difference
+
+    # 100 scenes: 14 right for the method alone, 4 for the baseline alone, 60 for both
+    baseline = np.r_[np.ones(64, bool), np.zeros(36, bool)]
+    method = np.r_[np.ones(60, bool), np.zeros(4, bool), np.ones(14, bool), np.zeros(22, bool)]
+    d = paired_difference(baseline, method)
+    assert (d.n, d.method_only, d.baseline_only) == (100, 14, 4)
+    assert (d.baseline_rate, d.method_rate, d.difference) == pytest.approx((0.64, 0.74, 0.10))
+    assert d.p_value == pytest.approx(binomtest(14, 18, 0.5).pvalue) and d.p_value < 0.05
+    # the paired bootstrap's interval: about ±1.96 · sqrt((14 + 4)/100 - 0.1²)/sqrt(100) around 0.10
+    half = 1.96 * np.sqrt((0.18 - 0.01) / 100)
+    assert d.low == pytest.approx(0.10 - half, abs=0.015) and d.high == pytest.approx(0.10 + half, abs=0.015)
+    same = paired_difference(baseline, baseline)
+    assert (same.difference, same.low, same.high, same.p_value) == (0.0, 0.0, 0.0, 1.0)
+    with pytest.raises(ValueError, match="equally long"):
+        paired_difference(baseline, method[:-1])
 
 
 def test_the_hard_scenes_are_thin_wrinkled_noisy_and_holed():
