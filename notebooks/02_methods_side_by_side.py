@@ -56,3 +56,19 @@ for name in dict.fromkeys(r[1] for r in rows):
     sel = [r for r in rows if r[1] == name]
     print(f"{name:<18} axes {sum(r[2] for r in sel)}/{len(sel) * FOLDS}  flaps {sum(r[3] for r in sel)}/{len(sel) * FOLDS}  "
           f"median {np.median([r[4] for r in sel]):.0f} ms")
+
+# %% [markdown]
+# Each model against DFS on the same scenes: is the difference in flaps (all right) more than
+# chance? The paired-bootstrap interval and the exact McNemar test over the scenes only one of
+# the two got right (`foldsense.evaluate.paired_difference`; with two scenes, nothing can be).
+
+# %%
+from foldsense.evaluate import paired_difference
+
+seeds = sorted({r[0] for r in rows})
+flaps = {name: np.array([r[3] >= FOLDS for s in seeds for r in rows if r[0] == s and r[1] == name])
+         for name in dict.fromkeys(r[1] for r in rows)}
+for name in list(flaps)[1:]:
+    d = paired_difference(flaps["dfs"], flaps[name])
+    print(f"{name:<18} flaps {d.method_rate:.0%} vs dfs {d.baseline_rate:.0%}: {d.difference:+.0%} "
+          f"[{d.low:+.0%}, {d.high:+.0%}], alone {d.method_only} / {d.baseline_only}, McNemar p {d.p_value:.2f}")
