@@ -103,6 +103,10 @@ def double_layer_flap(
     level_passes: int = 3,
     level_split: float = 0.4,
     downsample: int = 2,
+    watershed: bool = True,
+    watershed_smoothing_px: float = 2.0,
+    watershed_core_px: float = 6.0,
+    watershed_margin: float = 0.25,
 ) -> np.ndarray:
     """The flap of one axis read from the height map: the double layer attached to the axis.
 
@@ -118,6 +122,16 @@ def double_layer_flap(
     lower layer onto the table (one layer high there); on these scenes a flap is mostly double
     (four in five of the one-fold training flaps have less than a fifth of their area on the
     table), so this reading doubles as the smaller of the flap's two height-identical readings.
+
+    Levels drift along a thin flap (the fold arches the cloth beside the axis; the band and warp
+    removal move heights by a good part of a thin cloth's step over tens of pixels), but its rim is
+    one cloth thickness high wherever it runs. So the region's rim is then moved onto the strongest
+    steps by a marker-controlled watershed on the height's gradient magnitude (smoothed by
+    ``watershed_smoothing_px``): the flap's seeds are the band and the region's core (eroded by
+    ``watershed_core_px``) where it stands above the split between the two levels by
+    ``watershed_margin`` of their difference; the rest's are everything off the axis's inner side
+    and the inner side's pixels as far below the split and ``watershed_core_px`` clear of the
+    region. The basin attached to the band, holes filled, is the flap.
 
     Parameters
     ----------
@@ -141,6 +155,9 @@ def double_layer_flap(
         training scenes with a right axis (graph: seeds 400,000–, 440,000–, 450,000–; dfs:
         400,000–), snapped to the steps, 312 flaps right at full resolution and at 2, 315 at 3, 313
         at 4; 16.4 → 10.6 ms per call with the snapping at 2.
+    watershed, watershed_smoothing_px, watershed_core_px, watershed_margin : bool, float
+        The watershed above, on or off (pixels at full resolution; the margin a fraction of the
+        levels' difference).
     level_passes, level_split : int, float
         Passes re-setting the threshold between the two levels, and where between them. On the
         266 one-fold training scenes of seeds 400,000–400,149 and 440,000–440,149 with a right
@@ -214,10 +231,49 @@ def double_layer_flap(
         threshold = low + level_split * (high - low)
     if flap is None:
         return empty
-    if f > 1:
-        flap = np.repeat(np.repeat(flap, f, axis=0), f, axis=1) & full_garment
+    def full_size(mask: np.ndarray) -> np.ndarray:
+        return np.repeat(np.repeat(mask, f, axis=0), f, axis=1) if f > 1 else mask
+
+    flap = full_size(flap) & full_garment
+    if watershed:
+        h_light = cv2.GaussianBlur(np.nan_to_num(np.asarray(height, np.float32)[box]), (0, 0), watershed_smoothing_px)
+        flap = _watershed_rim(h_light, full_garment, full_size(inside) & full_garment, full_size(band) & full_garment, flap,
+                              watershed_core_px, watershed_margin)
     empty[box] = flap
     return empty
+
+
+def _watershed_rim(h: np.ndarray, garment: np.ndarray, inside: np.ndarray, band: np.ndarray, flap: np.ndarray,
+                   core_px: float, margin: float) -> np.ndarray:
+    """:func:`double_layer_flap`'s watershed, on its grid: ``h`` the lightly smoothed heights,
+    ``inside`` the garment on the axis's inner side, ``band`` the band by the axis, ``flap`` the
+    region the levels found. Returns ``flap`` itself where the inner side holds too little else
+    for a second level."""
+    rest = inside & ~flap
+    if rest.sum() < 10:
+        return flap
+    high, low = float(median(thinned_at(h, flap))), float(median(thinned_at(h, rest)))
+    if not high > low:
+        return flap
+    split, gap = 0.5 * (high + low), margin * (high - low)
+    square = np.ones((2 * int(round(core_px)) + 1,) * 2, np.uint8)
+    core = cv2.erode(flap.astype(np.uint8), square).astype(bool)
+    clear = ~cv2.dilate(flap.astype(np.uint8), square).astype(bool)
+    markers = np.where(band | (core & (h > split + gap)), 2, np.where(~inside | (inside & clear & (h < split - gap)), 1, 0))
+    gx = cv2.Sobel(h, cv2.CV_32F, 1, 0, ksize=3)
+    gy = cv2.Sobel(h, cv2.CV_32F, 0, 1, ksize=3)
+    # the gradient in 8 bits: a step of the levels' difference (Sobel reads 8× the gradient, a step
+    # smoothed by a pixel peaks near 0.4 of its height per pixel) at about 100 of the 255 levels
+    grey = np.clip(cv2.magnitude(gx, gy) * np.float32(255.0 / (8.0 * (high - low))), 0, 255).astype(np.uint8)
+    markers = markers.astype(np.int32)
+    cv2.watershed(cv2.merge([grey, grey, grey]), markers)
+    # the watershed's own lines (-1) on the flap's rim belong to it: the steps' crests
+    basin = markers == 2
+    basin = (basin | ((markers == -1) & cv2.dilate(basin.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool))) & inside
+    n_regions, regions = cv2.connectedComponents(basin.astype(np.uint8), connectivity=4)
+    attached = np.bincount(regions[band & basin], minlength=n_regions) > 0
+    attached[0] = False
+    return fill_holes(attached[regions]) & garment
 
 
 def reconcile_flap(chain_layer: np.ndarray, double_layer: np.ndarray, *, min_iou: float = 0.7) -> np.ndarray:

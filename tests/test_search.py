@@ -181,6 +181,30 @@ def test_the_double_layer_attached_to_the_axis_is_the_flap():
     assert abs(polygon[:, 0].min() - 20) <= 2 and abs(polygon[:, 1].min() - 60) <= 3
 
 
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_watershed_moves_a_double_layer_cut_short_by_a_slope_onto_the_flap_s_rim(seed):
+    # one 2 mm layer, the flap a second one; the whole garment sinks by 0.02 mm a pixel away from
+    # the axis (the relief the band and warp removal leave): the flap's far part stands no higher
+    # than the single layer beside the axis, so levels cut it, but its rim is one step everywhere
+    rng = np.random.default_rng(seed)
+    height = rng.normal(0.0, 0.0004, (160, 220)).astype(np.float32)
+    garment = np.zeros(height.shape, bool)
+    garment[20:121, 20:181] = True
+    flap = np.zeros_like(garment)
+    flap[50:121, 20:101] = True
+    rows = np.broadcast_to(np.arange(160, dtype=np.float32)[:, None], height.shape)
+    height[garment] += 0.002 - 2e-5 * (120 - rows[garment])
+    height[flap] += 0.002
+    axis = np.array([[20.0, 120.0], [100.0, 120.0]])
+    levels = snap_to_steps(double_layer_flap(height, garment, axis, watershed=False), height, garment)
+    moved = snap_to_steps(double_layer_flap(height, garment, axis), height, garment)
+
+    def iou(mask):
+        return (mask & flap).sum() / (mask | flap).sum()
+
+    assert iou(levels) < 0.9 and iou(moved) > 0.98
+
+
 def test_no_double_layer_gives_an_empty_flap():
     rng = np.random.default_rng(4)
     height = rng.normal(0.0, 0.0005, (160, 220)).astype(np.float32)
