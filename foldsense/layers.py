@@ -231,6 +231,7 @@ def double_layer_flap(
         threshold = low + level_split * (high - low)
     if flap is None:
         return empty
+
     def full_size(mask: np.ndarray) -> np.ndarray:
         return np.repeat(np.repeat(mask, f, axis=0), f, axis=1) if f > 1 else mask
 
@@ -245,7 +246,7 @@ def double_layer_flap(
 
 def _watershed_rim(h: np.ndarray, garment: np.ndarray, inside: np.ndarray, band: np.ndarray, flap: np.ndarray,
                    core_px: float, margin: float) -> np.ndarray:
-    """:func:`double_layer_flap`'s watershed, on its grid: ``h`` the lightly smoothed heights,
+    """:func:`double_layer_flap`'s watershed, at full resolution on the garment's box: ``h`` the lightly smoothed heights,
     ``inside`` the garment on the axis's inner side, ``band`` the band by the axis, ``flap`` the
     region the levels found. Returns ``flap`` itself where the inner side holds too little else
     for a second level."""
@@ -262,8 +263,8 @@ def _watershed_rim(h: np.ndarray, garment: np.ndarray, inside: np.ndarray, band:
     markers = np.where(band | (core & (h > split + gap)), 2, np.where(~inside | (inside & clear & (h < split - gap)), 1, 0))
     gx = cv2.Sobel(h, cv2.CV_32F, 1, 0, ksize=3)
     gy = cv2.Sobel(h, cv2.CV_32F, 0, 1, ksize=3)
-    # the gradient in 8 bits: a step of the levels' difference (Sobel reads 8× the gradient, a step
-    # smoothed by a pixel peaks near 0.4 of its height per pixel) at about 100 of the 255 levels
+    # the gradient in 8 bits: Sobel reads 8× the gradient, and a step of the levels' difference Δ
+    # smoothed by 2 px peaks at 0.2 Δ a pixel, so at about 50 of the 255 levels
     grey = np.clip(cv2.magnitude(gx, gy) * np.float32(255.0 / (8.0 * (high - low))), 0, 255).astype(np.uint8)
     markers = markers.astype(np.int32)
     cv2.watershed(cv2.merge([grey, grey, grey]), markers)
