@@ -87,6 +87,15 @@ def test_evaluate_pipeline_at_another_camera_distance(monkeypatch, capsys):
     assert drawn == [(1.1, 1.2)]  # the hard scenes, seen from further away
 
 
+def test_evaluate_pipeline_pairs_the_methods(capsys):
+    assert cli.main(["evaluate", "pipeline", "--n", "2", "--folds", "1", "--method", "dfs,graph:unary_only",
+                     "--first-seed", "500000"]) == 0
+    out = capsys.readouterr().out
+    paired = out[out.index("Paired on the same scenes, against `dfs`"):]
+    rows = [line for line in paired.splitlines() if line.startswith("| axis") or line.startswith("| upper")]
+    assert len(rows) == 2 and all("| graph:unary_only |" in row for row in rows)
+
+
 def test_evaluate_on_a_validation_range_of_training_seeds(monkeypatch, capsys):
     import foldsense.evaluate as evaluate
 
