@@ -188,10 +188,10 @@ def double_layer_flap(
         return empty
     box = (slice(box[0].start, box[0].start + f * rows), slice(box[1].start, box[1].start + f * cols))
     full_garment = full[box]
-    h = np.nan_to_num(np.asarray(height, np.float32)[box])
-    garment = full_garment
+    filled = np.nan_to_num(np.asarray(height, np.float32)[box])
+    h, garment = filled, full_garment
     if f > 1:
-        h = cv2.resize(h, (cols, rows), interpolation=cv2.INTER_AREA)
+        h = cv2.resize(filled, (cols, rows), interpolation=cv2.INTER_AREA)
         garment = cv2.resize(full_garment.astype(np.float32), (cols, rows), interpolation=cv2.INTER_AREA) > 0.5
     h = cv2.GaussianBlur(h, (0, 0), smoothing_px / f)
     # pixel centres of the coarse grid in image coordinates
@@ -214,14 +214,10 @@ def double_layer_flap(
     threshold = 0.75 * h2
     flap = None
     for done in range(level_passes + 1):
-        double = (inside & (h > threshold)).astype(np.uint8)
-        n_regions, regions = cv2.connectedComponents(double, connectivity=4)
-        counts = np.bincount(regions[band & (double > 0)], minlength=n_regions)
-        counts[0] = 0
-        attached = counts >= min_band_share * band.sum()
+        attached = _attached_to_band(inside & (h > threshold), band, min_band_share * band.sum())
         if not attached.any():
             break
-        flap = fill_holes(attached[regions]) & garment
+        flap = fill_holes(attached) & garment
         rest = inside & ~flap
         if done == level_passes or rest.sum() < 50 / f**2:
             break
@@ -237,19 +233,27 @@ def double_layer_flap(
 
     flap = full_size(flap) & full_garment
     if watershed:
-        h_light = cv2.GaussianBlur(np.nan_to_num(np.asarray(height, np.float32)[box]), (0, 0), watershed_smoothing_px)
+        h_light = cv2.GaussianBlur(filled, (0, 0), watershed_smoothing_px)
         flap = _watershed_rim(h_light, full_garment, full_size(inside) & full_garment, full_size(band) & full_garment, flap,
                               watershed_core_px, watershed_margin)
     empty[box] = flap
     return empty
 
 
+def _attached_to_band(region: np.ndarray, band: np.ndarray, min_pixels: float) -> np.ndarray:
+    """The 4-connected components of ``region`` holding at least ``min_pixels`` of ``band``'s pixels."""
+    n_regions, labels = cv2.connectedComponents(region.astype(np.uint8), connectivity=4)
+    counts = np.bincount(labels[band & region], minlength=n_regions)
+    counts[0] = 0
+    return (counts >= min_pixels)[labels]
+
+
 def _watershed_rim(h: np.ndarray, garment: np.ndarray, inside: np.ndarray, band: np.ndarray, flap: np.ndarray,
                    core_px: float, margin: float) -> np.ndarray:
-    """:func:`double_layer_flap`'s watershed, at full resolution on the garment's box: ``h`` the lightly smoothed heights,
-    ``inside`` the garment on the axis's inner side, ``band`` the band by the axis, ``flap`` the
-    region the levels found. Returns ``flap`` itself where the inner side holds too little else
-    for a second level."""
+    """:func:`double_layer_flap`'s watershed, at full resolution on the garment's box: ``h`` the
+    lightly smoothed heights, ``inside`` the garment on the axis's inner side, ``band`` the band by
+    the axis, ``flap`` the region the levels found. Returns ``flap`` itself where the inner side
+    holds too little else for a second level."""
     rest = inside & ~flap
     if rest.sum() < 10:
         return flap
@@ -260,21 +264,18 @@ def _watershed_rim(h: np.ndarray, garment: np.ndarray, inside: np.ndarray, band:
     square = np.ones((2 * int(round(core_px)) + 1,) * 2, np.uint8)
     core = cv2.erode(flap.astype(np.uint8), square).astype(bool)
     clear = ~cv2.dilate(flap.astype(np.uint8), square).astype(bool)
-    markers = np.where(band | (core & (h > split + gap)), 2, np.where(~inside | (inside & clear & (h < split - gap)), 1, 0))
+    markers = np.where(band | (core & (h > split + gap)), 2,
+                       np.where(~inside | (inside & clear & (h < split - gap)), 1, 0)).astype(np.int32)
     gx = cv2.Sobel(h, cv2.CV_32F, 1, 0, ksize=3)
     gy = cv2.Sobel(h, cv2.CV_32F, 0, 1, ksize=3)
     # the gradient in 8 bits: Sobel reads 8× the gradient, and a step of the levels' difference Δ
     # smoothed by 2 px peaks at 0.2 Δ a pixel, so at about 50 of the 255 levels
     grey = np.clip(cv2.magnitude(gx, gy) * np.float32(255.0 / (8.0 * (high - low))), 0, 255).astype(np.uint8)
-    markers = markers.astype(np.int32)
     cv2.watershed(cv2.merge([grey, grey, grey]), markers)
     # the watershed's own lines (-1) on the flap's rim belong to it: the steps' crests
     basin = markers == 2
     basin = (basin | ((markers == -1) & cv2.dilate(basin.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool))) & inside
-    n_regions, regions = cv2.connectedComponents(basin.astype(np.uint8), connectivity=4)
-    attached = np.bincount(regions[band & basin], minlength=n_regions) > 0
-    attached[0] = False
-    return fill_holes(attached[regions]) & garment
+    return fill_holes(_attached_to_band(basin, band, 1)) & garment
 
 
 def reconcile_flap(chain_layer: np.ndarray, double_layer: np.ndarray, *, min_iou: float = 0.7) -> np.ndarray:
