@@ -19,6 +19,12 @@ beside the outline makes a second corner). Both together, with the SVM retrained
 seeds (dfs / graph): an unknown count's one-fold exact sets 68 / 66 → 72 / 70 of 100 (420,100–),
 one fold at 1.0–1.3 m 70 / 70 → 72 / 72 (477,000–), the known-count rows as they were (±1), and
 unfolded garments without an axis 134 / 135 → 130 / 134 of 150 (425,000–): the one row that lost.
+A run also bridges a gap or a jog in the outline to the next outline edge along its line
+(:func:`_outline_bridges`): thin cloth's fold outline is found in pieces that no corner joins.
+With the SVM and the edge classifier retrained (training seeds, dfs / graph): axes right
+452 / 451 → 457 / 456 over five folded sets (two folds both 82 / 83 → 84 / 84, cameras at
+1.0–1.3 m 73 / 73 → 76 / 75) and 347 / 346 → 352 / 351 over three more; unfolded garments
+without an axis 140 / 142 → 137 / 141 of 150.
 Candidates are ranked by an SVM (polynomial kernel of degree 5, (γ⟨x, y⟩ + 1)^5, Platt probabilities) on the
 paper's four features and seven more (:data:`AXIS_FEATURE_NAMES`). With a known number of folds k
 the top k are taken; with an unknown number every candidate is classified on its own. A candidate
@@ -299,6 +305,7 @@ def axis_candidates(
     garment_mask: np.ndarray | None = None,
     max_run: int = 8,
     max_candidates: int = 2000,
+    bridge: bool = True,
 ) -> AxisCandidates:
     """Axis candidates by the rules of Sect. 5.1, and their SVM features.
 
@@ -318,6 +325,9 @@ def axis_candidates(
         No run is started or lengthened once this many are found (a guard for frames whose
         outline breaks into many fragments; a 640×480 frame of the training seeds has 25–40 on
         average, 0.7–1.0 m and 1.0–1.3 m above the table).
+    bridge : bool
+        Runs also pass from an outline edge to one further along its line across a gap or a jog
+        of the outline (:func:`_outline_bridges`).
     """
     reading = read_corners(edges, junctions, beliefs)
     corners = junctions.corners
@@ -338,6 +348,7 @@ def axis_candidates(
     # leaves may end it: a missed junction is more likely than a missing axis
     has_pred = np.zeros(len(edges), bool)
     has_pred[corners[:, 1]] = True
+    bridges = _outline_bridges(edges, corners) if bridge else {}
     openings = [(-1, int(i)) for i in np.flatnonzero(edges.outline & ~has_pred)]
     runs, starts, ends, segs = [], [], [], []
     for s, first in [(int(k), int(corners[k, 1])) for k in range(len(corners))] + openings:
@@ -356,6 +367,9 @@ def axis_candidates(
                         segs.append([start_tip, reading.tip[c] if c >= 0 else edges.segments[run[-1], 1]])
                     if c >= 0 and passable[c] and len(run) < max_run and int(corners[c, 1]) not in run:
                         grown.append(run + [int(corners[c, 1])])
+                for j in bridges.get(run[-1], ()):
+                    if len(run) < max_run and j not in run:
+                        grown.append(run + [j])
             frontier = grown
     starts_a, ends_a = np.asarray(starts, np.int64), np.asarray(ends, np.int64)
     segment = np.asarray(segs, float).reshape(-1, 2, 2)
@@ -363,6 +377,51 @@ def axis_candidates(
     features = np.column_stack([features, _double_layer_ratio(height, garment_mask, segment),
                                 _double_layer_evenness(height, garment_mask, segment)])
     return AxisCandidates(tuple(runs), starts_a, ends_a, segment, features, reading, float(edges.max_dx))
+
+
+def _outline_bridges(edges: Edges, corners: np.ndarray, *, max_gap_frac: float = 0.2, max_angle_deg: float = 15.0,
+                     offset_frac: float = 0.025, min_offset_px: float = 3.0) -> dict[int, list[int]]:
+    """For each outline edge, the outline edges continuing its line further on, nearest first.
+
+    On thin cloth a fold's outline is found in pieces: where its step fades under the noise the
+    edge stops, or the contour jogs off the line for a few pixels, and no corner (or only an L)
+    joins the pieces, so no run of corners spans the fold. Edge j continues edge i when both lie
+    within ``max_angle_deg`` of the line from i's start to j's end, i's end and j's start lie
+    within ``max(min_offset_px, offset_frac·max_dx)`` of that line, and j starts ahead of i's end
+    by at most ``max_gap_frac·max_dx`` (or overlaps it by no more than that offset). The line
+    through the pair's far ends, not i's own direction, is the reference: a short piece's
+    direction is off by several degrees. Pairs a corner joins already are left out.
+    """
+    idx = np.flatnonzero(edges.outline)
+    out: dict[int, list[int]] = {}
+    if len(idx) < 2 or not edges.max_dx > 0:
+        return out
+    seg = edges.segments[idx]
+    d = seg[:, 1] - seg[:, 0]
+    u = d / np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-9)[:, None]
+    offset = max(min_offset_px, offset_frac * edges.max_dx)
+    span = seg[None, :, 1, :] - seg[:, None, 0, :]  # (I, J): from i's start to j's end
+    span_len = np.maximum(np.hypot(span[..., 0], span[..., 1]), 1e-9)
+    w = span / span_len[..., None]
+    cos_max = math.cos(math.radians(max_angle_deg))
+    aligned = (np.einsum("ijk,ik->ij", w, u) >= cos_max) & (np.einsum("ijk,jk->ij", w, u) >= cos_max)
+
+    def across(points: np.ndarray) -> np.ndarray:  # distance of (I, J, 2) points from the span's line
+        rel = points - seg[:, None, 0, :]
+        return np.abs(rel[..., 0] * w[..., 1] - rel[..., 1] * w[..., 0])
+
+    i_end = np.broadcast_to(seg[:, None, 1, :], span.shape)
+    j_start = np.broadcast_to(seg[None, :, 0, :], span.shape)
+    gap = np.einsum("ijk,ijk->ij", j_start - i_end, w)
+    ok = aligned & (across(i_end) <= offset) & (across(j_start) <= offset) & (gap >= -offset) \
+        & (gap <= max_gap_frac * edges.max_dx)
+    np.fill_diagonal(ok, False)
+    joined = {(int(a), int(b)) for a, b in corners}
+    for a, b in zip(*np.nonzero(ok), strict=True):
+        i, j = int(idx[a]), int(idx[b])
+        if (i, j) not in joined:
+            out.setdefault(i, []).append((float(gap[a, b]), j))
+    return {i: [j for _, j in sorted(v)] for i, v in out.items()}
 
 
 def _axis_features(edges, reading, runs, starts, ends, segment) -> np.ndarray:

@@ -14,6 +14,7 @@ from foldsense.axis import (
     CORNER_TYPES,
     AxisModel,
     _double_layer_ratio,
+    _outline_bridges,
     axis_candidates,
     extend_along_outline,
     extend_over_outline_edges,
@@ -191,6 +192,25 @@ def test_every_corner_leaving_an_edge_is_followed():
     np.testing.assert_allclose(cand.segment[cand.edges.index((1, 2))], [D, C])
     assert (1, 5) not in cand.edges  # the fragment's corner (L) ends the run at edge 1
     assert (1,) in cand.edges
+
+
+def test_a_run_bridges_a_jog_in_the_outline_along_its_line():
+    # D → C found in two pieces on its line, D → M and M2 → C, with a jog M → J → M2 off the line
+    # between them (thin cloth): the jog's two L corners end every run of corners at M, but the
+    # run bridges from D → M to M2 → C; a perpendicular edge is never bridged
+    m, j, m2 = (45, 60), (50, 52), (55, 60)
+    segs = [[A, D], [D, m], [m, j], [j, m2], [m2, C], [C, B], [B, A]]
+    corners = [[0, 1], [1, 2], [2, 3], [3, 4], [4, 5], [5, 6], [6, 0]]
+    edges, junctions = _edges(segs, [True] * 7), _junctions(corners)
+    assert _outline_bridges(edges, junctions.corners) == {1: [4]}
+    cand = axis_candidates(edges, junctions, _beliefs([]))
+    assert (1, 4) in cand.edges
+    np.testing.assert_allclose(cand.segment[cand.edges.index((1, 4))], [D, C])
+    plain = axis_candidates(edges, junctions, _beliefs([]), bridge=False)
+    assert not any(1 in run and 4 in run for run in plain.edges)
+    # one piece off the line by more than the offset (0.025 max_dx = 3 px here, at least 3 px) is not bridged
+    off = [[A, D], [D, m], [m, j], [j, (55, 70)], [(55, 70), (100, 70)], [(100, 70), B], [B, A]]
+    assert _outline_bridges(_edges(off, [True] * 7), junctions.corners) == {}
 
 
 def test_the_candidate_guard_stops_starting_and_lengthening_runs():
