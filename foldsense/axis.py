@@ -19,12 +19,12 @@ beside the outline makes a second corner). Both together, with the SVM retrained
 seeds (dfs / graph): an unknown count's one-fold exact sets 68 / 66 → 72 / 70 of 100 (420,100–),
 one fold at 1.0–1.3 m 70 / 70 → 72 / 72 (477,000–), the known-count rows as they were (±1), and
 unfolded garments without an axis 134 / 135 → 130 / 134 of 150 (425,000–): the one row that lost.
-A run also bridges a gap or a jog in the outline to the next outline edge along its line
-(:func:`_outline_bridges`): thin cloth's fold outline is found in pieces that no corner joins.
-With the SVM and the edge classifier retrained (training seeds, dfs / graph): axes right
-452 / 451 → 457 / 456 over five folded sets (two folds both 82 / 83 → 84 / 84, cameras at
-1.0–1.3 m 73 / 73 → 76 / 75) and 347 / 346 → 352 / 351 over three more; unfolded garments
-without an axis 140 / 142 → 137 / 141 of 150.
+Where no T or I corner continues an outline edge, a run also bridges the gap or jog to the next
+outline edge along its line (:func:`_outline_bridges`): thin cloth's fold outline is found in
+pieces that no corner joins. With the SVM and the edge classifier retrained (training seeds,
+dfs / graph): axes right 452 / 451 → 456 / 456 over five folded sets (cameras at 1.0–1.3 m
+73 / 73 → 76 / 75) and 347 / 346 → 350 / 349 over three more; unfolded garments without an
+axis 140 / 142 → 138 / 142 of 150.
 Candidates are ranked by an SVM (polynomial kernel of degree 5, (γ⟨x, y⟩ + 1)^5, Platt probabilities) on the
 paper's four features and seven more (:data:`AXIS_FEATURE_NAMES`). With a known number of folds k
 the top k are taken; with an unknown number every candidate is classified on its own. A candidate
@@ -326,8 +326,8 @@ def axis_candidates(
         outline breaks into many fragments; a 640×480 frame of the training seeds has 25–40 on
         average, 0.7–1.0 m and 1.0–1.3 m above the table).
     bridge : bool
-        Runs also pass from an outline edge to one further along its line across a gap or a jog
-        of the outline (:func:`_outline_bridges`).
+        Runs also pass from an outline edge that no T or I corner continues to the next one along
+        its line, across a gap or a jog of the outline (:func:`_outline_bridges`).
     """
     reading = read_corners(edges, junctions, beliefs)
     corners = junctions.corners
@@ -349,6 +349,11 @@ def axis_candidates(
     has_pred = np.zeros(len(edges), bool)
     has_pred[corners[:, 1]] = True
     bridges = _outline_bridges(edges, corners) if bridge else {}
+    # a bridge only where no corner runs on from the edge (elsewhere the runs through the corners
+    # follow the outline already): 267 candidates on that real frame, and on the one-fold
+    # training scenes the same candidates near the true axes as bridging every edge
+    for k in np.flatnonzero(passable):
+        bridges.pop(int(corners[k, 0]), None)
     openings = [(-1, int(i)) for i in np.flatnonzero(edges.outline & ~has_pred)]
     runs, starts, ends, segs = [], [], [], []
     for s, first in [(int(k), int(corners[k, 1])) for k in range(len(corners))] + openings:
@@ -381,7 +386,7 @@ def axis_candidates(
 
 def _outline_bridges(edges: Edges, corners: np.ndarray, *, max_gap_frac: float = 0.2, max_angle_deg: float = 15.0,
                      offset_frac: float = 0.025, min_offset_px: float = 3.0) -> dict[int, list[int]]:
-    """For each outline edge, the outline edges continuing its line further on, nearest first.
+    """For each outline edge, the nearest outline edge continuing its line further on (a list of one).
 
     On thin cloth a fold's outline is found in pieces: where its step fades under the noise the
     edge stops, or the contour jogs off the line for a few pixels, and no corner (or only an L)
@@ -390,7 +395,9 @@ def _outline_bridges(edges: Edges, corners: np.ndarray, *, max_gap_frac: float =
     within ``max(min_offset_px, offset_frac·max_dx)`` of that line, and j starts ahead of i's end
     by at most ``max_gap_frac·max_dx`` (or overlaps it by no more than that offset). The line
     through the pair's far ends, not i's own direction, is the reference: a short piece's
-    direction is off by several degrees. Pairs a corner joins already are left out.
+    direction is off by several degrees. Pairs a corner joins already are left out. Only the
+    nearest continuation is kept: on a noisy real frame's outline (``cloD00023.png``, 114 edges)
+    every continuation made 870 candidates against 233 without bridges, the nearest 586.
     """
     idx = np.flatnonzero(edges.outline)
     out: dict[int, list[int]] = {}
@@ -421,7 +428,7 @@ def _outline_bridges(edges: Edges, corners: np.ndarray, *, max_gap_frac: float =
         i, j = int(idx[a]), int(idx[b])
         if (i, j) not in joined:
             out.setdefault(i, []).append((float(gap[a, b]), j))
-    return {i: [j for _, j in sorted(v)] for i, v in out.items()}
+    return {i: [min(v)[1]] for i, v in out.items()}
 
 
 def _axis_features(edges, reading, runs, starts, ends, segment) -> np.ndarray:

@@ -213,6 +213,19 @@ def test_a_run_bridges_a_jog_in_the_outline_along_its_line():
     assert _outline_bridges(_edges(off, [True] * 7), junctions.corners) == {}
 
 
+def test_no_bridge_leaves_an_edge_a_straight_corner_continues():
+    # D → M runs straight on into M → M2 (an I corner), then a gap to M3 → C on the same line:
+    # the run goes through the corner and bridges the gap from M → M2, never from D → M past it
+    m, m2, m3 = (40, 60), (50, 60), (60, 60)
+    segs = [[A, D], [D, m], [m, m2], [m3, C], [C, B], [B, A]]
+    corners = [[0, 1], [1, 2], [3, 4], [4, 5], [5, 0]]
+    edges, junctions = _edges(segs, [True] * 6), _junctions(corners)
+    assert _outline_bridges(edges, junctions.corners) == {1: [3], 2: [3]}
+    cand = axis_candidates(edges, junctions, _beliefs([]))
+    assert (1, 2, 3) in cand.edges and (1, 3) not in cand.edges
+    np.testing.assert_allclose(cand.segment[cand.edges.index((1, 2, 3))], [D, C])
+
+
 def test_the_candidate_guard_stops_starting_and_lengthening_runs():
     # the rectangle's four L corners start four runs of one edge; with the guard at 2, the first
     # two starts are followed and no more
