@@ -87,6 +87,9 @@ def build_parser() -> argparse.ArgumentParser:
     analyze.add_argument("--json", type=Path, default=None, help="result as JSON")
     analyze.add_argument("--mask", type=Path, default=None,
                          help="garment mask (.png or .npy, non-zero = garment) to use instead of the depth segmentation")
+    analyze.add_argument("--bin", type=int, default=1, metavar="N",
+                         help="average N x N blocks first (a frame larger than 640x480: the thresholds are a Kinect's); "
+                              "the intrinsics, the mask and every output follow the binned frame")
 
     evaluate = sub.add_parser("evaluate", help="score a stage on held-out synthetic scenes")
     evaluate.add_argument("stage", choices=("depth", "junctions", "pipeline"), help="which stage")
@@ -165,7 +168,7 @@ def main(argv: list[str] | None = None) -> int:
 
             from . import plot
             from .analysis import analyze
-            from .depth import load_depth, load_mask
+            from .depth import bin_depth, load_depth, load_mask
             from .types import KINECT, Intrinsics
 
             mask = None if args.mask is None else load_mask(args.mask)
@@ -174,6 +177,14 @@ def main(argv: list[str] | None = None) -> int:
             if args.intrinsics is not None:
                 fx, fy, cx, cy = args.intrinsics
                 intrinsics = Intrinsics(fx=fx, fy=fy, cx=cx, cy=cy, width=depth.shape[1], height=depth.shape[0])
+            if args.bin != 1:
+                shape = depth.shape
+                depth, intrinsics = bin_depth(depth, args.bin, intrinsics=intrinsics, depth_scale=args.depth_scale)
+                if mask is not None and mask.shape == shape:
+                    rows, cols = depth.shape
+                    blocks = mask[: rows * args.bin, : cols * args.bin].reshape(rows, args.bin, cols, args.bin)
+                    mask = blocks.astype(bool).mean(axis=(1, 3)) >= 0.5
+                print(f"binned {shape[1]}x{shape[0]} by {args.bin} to {depth.shape[1]}x{depth.shape[0]}")
             result = analyze(depth, n_folds=args.folds, method=args.method, depth_scale=args.depth_scale,
                              garment_mask=mask, intrinsics=intrinsics,
                              depth_params=DepthParams(band_orientation=args.bands))

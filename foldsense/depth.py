@@ -30,6 +30,7 @@ import numpy as np
 from scipy import ndimage
 
 from .errors import (
+    DepthBinningError,
     DepthDtypeError,
     DepthFileError,
     DepthShapeError,
@@ -46,6 +47,7 @@ from .types import KINECT, DepthFrame, Intrinsics, TablePlane, readonly
 __all__ = [
     "DepthParams",
     "as_depth_metres",
+    "bin_depth",
     "load_depth",
     "load_mask",
     "fit_table_plane",
@@ -205,6 +207,74 @@ def as_depth_metres(depth: np.ndarray, /, *, depth_scale: float = DEPTH_SCALE_MM
     DepthDtypeError, DepthShapeError, EmptyDepthError, DepthValueError, NoValidDepthError
     """
     return _metres_and_median(depth, depth_scale)[0]
+
+
+def bin_depth(
+    depth: np.ndarray,
+    factor: int,
+    /,
+    *,
+    intrinsics: Intrinsics = KINECT,
+    depth_scale: float = DEPTH_SCALE_MM,
+    min_valid_share: float = 0.5,
+) -> tuple[np.ndarray, Intrinsics]:
+    """A depth image binned ``factor`` × ``factor``, with the camera that sees it.
+
+    The pipeline's pixel thresholds are the paper's, set for a 640×480 Kinect: a frame of twice
+    that size loses flaps (``benchmarks/rig_sweep.py``), so bin a larger frame to about 640×480
+    before :func:`foldsense.analyze` and pass it the returned intrinsics. Each output pixel is the
+    mean of the readings in its block; a block with fewer than ``min_valid_share`` of its pixels
+    read is missing (NaN). Rows and columns past the last whole block are dropped. A pixel (x, y)
+    of the binned image is ((x + 0.5)·factor − 0.5, (y + 0.5)·factor − 0.5) of the input, and a
+    binned mask is the input's by ``np.repeat`` along both axes (padded by what was dropped).
+
+    Parameters
+    ----------
+    depth : (H, W) array
+        Float metres (0 or NaN = no reading) or integer sensor units (see :func:`as_depth_metres`).
+    factor : int
+        Block side (pixels), at least 1.
+    intrinsics : Intrinsics
+        The camera of ``depth``.
+    depth_scale : float
+        Integer units per metre.
+    min_valid_share : float
+        Share of a block's pixels that must hold a reading, in (0, 1].
+
+    Returns
+    -------
+    depth : (H // factor, W // factor) float32
+        Metres, NaN = no reading.
+    intrinsics : Intrinsics
+        ``fx`` and ``fy`` divided by ``factor``, the principal point moved to the binned grid.
+
+    Raises
+    ------
+    DepthBinningError
+        ``factor`` not a positive integer, ``min_valid_share`` outside (0, 1], or blocks larger
+        than the image allows.
+    DepthDtypeError, DepthShapeError, EmptyDepthError, DepthValueError, NoValidDepthError
+        Bad depth input (see :func:`as_depth_metres`).
+    """
+    if isinstance(factor, bool) or not isinstance(factor, (int, np.integer)) or factor < 1:
+        raise DepthBinningError(f"factor must be a positive int (pixels), got {factor!r}")
+    if not 0.0 < min_valid_share <= 1.0:
+        raise DepthBinningError(f"min_valid_share must lie in (0, 1], got {min_valid_share}")
+    metres = as_depth_metres(depth, depth_scale=depth_scale)
+    f = int(factor)
+    rows, cols = metres.shape[0] // f, metres.shape[1] // f
+    if min(rows, cols) < _MIN_SIDE_PX:
+        raise DepthBinningError(f"binning {metres.shape} by {f} leaves {rows} x {cols} px: both sides must be >= {_MIN_SIDE_PX} px")
+    blocks = metres[: rows * f, : cols * f].reshape(rows, f, cols, f)
+    valid = np.isfinite(blocks)
+    count = valid.sum(axis=(1, 3))
+    total = np.where(valid, blocks, np.float32(0.0)).sum(axis=(1, 3), dtype=np.float64)
+    binned = np.full((rows, cols), np.nan, np.float32)
+    enough = count >= min_valid_share * f * f
+    binned[enough] = (total[enough] / count[enough]).astype(np.float32)
+    camera = replace(intrinsics, fx=intrinsics.fx / f, fy=intrinsics.fy / f, cx=(intrinsics.cx + 0.5) / f - 0.5,
+                     cy=(intrinsics.cy + 0.5) / f - 0.5, width=cols, height=rows)
+    return binned, camera
 
 
 def _metres_and_median(depth: np.ndarray, depth_scale: float) -> tuple[np.ndarray, np.ndarray, float]:

@@ -13,6 +13,7 @@ __all__ = [
     "DepthShapeError",
     "DepthDtypeError",
     "DepthValueError",
+    "DepthBinningError",
     "EmptyDepthError",
     "NoValidDepthError",
     "NoGarmentError",
@@ -45,6 +46,11 @@ class DepthDtypeError(InputError):
 
 class DepthValueError(InputError):
     """The depth values are not plausible (negative, or not in the stated unit)."""
+
+
+class DepthBinningError(InputError):
+    """A binning of the depth image that cannot be made: a factor that is not a positive integer,
+    or blocks too large for the image (:func:`foldsense.depth.bin_depth`)."""
 
 
 class EmptyDepthError(InputError):

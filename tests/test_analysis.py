@@ -314,3 +314,18 @@ def test_expected_calibration_error():
     assert expected_calibration_error(np.ones(10), np.zeros(10, bool)) == pytest.approx(1.0)
     assert expected_calibration_error(np.full(4, 0.75), np.array([1, 1, 1, 0], bool)) == pytest.approx(0.0)
     assert np.isnan(expected_calibration_error(np.zeros(0), np.zeros(0, bool)))
+
+
+def test_analyze_command_bins_a_large_frame(tmp_path, scene_one_fold, capsys):
+    big = np.repeat(np.repeat(scene_one_fold.depth, 2, axis=0), 2, axis=1)
+    path, js = tmp_path / "big.npy", tmp_path / "result.json"
+    np.save(path, big)
+    k = scene_one_fold.intrinsics
+    camera = [str(v) for v in (2 * k.fx, 2 * k.fy, 2 * k.cx + 0.5, 2 * k.cy + 0.5)]
+    assert main(["analyze", str(path), "--folds", "1", "--method", "dfs", "--json", str(js), "--bin", "2",
+                 "--intrinsics", *camera]) == 0
+    assert "binned 1280x960 by 2 to 640x480" in capsys.readouterr().out
+    expected = fs.analyze(scene_one_fold.depth, n_folds=1, method="dfs", intrinsics=k)
+    np.testing.assert_allclose(json.loads(js.read_text())["axes"], expected.axes)
+    assert main(["analyze", str(path), "--bin", "0", "--json", str(tmp_path / "never.json")]) == 2
+    assert not (tmp_path / "never.json").exists()

@@ -532,3 +532,51 @@ def test_load_mask_png_and_npy(tmp_path):
     (tmp_path / "m.txt").write_text("1")
     with pytest.raises(fs.GarmentMaskError, match="unknown mask file type"):
         fs.load_mask(tmp_path / "m.txt")
+
+
+def test_binning_averages_the_readings_of_each_block_and_drops_sparse_ones():
+    depth = np.ones((32, 34), np.float32)
+    depth[:4, :4] = [[1, 1, 2, 2], [1, np.nan, 2, 2], [np.nan, np.nan, 3, 3], [np.nan, 1, 3, 3]]
+    binned, camera = fs.bin_depth(depth, 2, intrinsics=fs.Intrinsics(cx=16.5, cy=15.5, width=34, height=32))
+    assert binned.shape == (16, 17) and binned.dtype == np.float32
+    # three readings of four average; one of four (under half) is no reading
+    np.testing.assert_array_equal(binned[:2, :2], [[1, 2], [np.nan, 3]])
+    assert (camera.fx, camera.fy, camera.cx, camera.cy, camera.width, camera.height) == (262.5, 262.5, 8.0, 7.5, 17, 16)
+    # uint16 millimetres in, metres out; the columns past the last whole block are dropped
+    mm, _ = fs.bin_depth(np.full((33, 33), 900, np.uint16), 2)
+    assert mm.shape == (16, 16) and np.allclose(mm, 0.9)
+
+
+def test_the_binned_camera_projects_a_point_where_the_binned_grid_has_it():
+    k = fs.Intrinsics(fx=600.0, fy=610.0, cx=640.3, cy=361.7, width=1280, height=720)
+    _, b = fs.bin_depth(np.ones((720, 1280), np.float32), 2, intrinsics=k)
+    point = np.array([0.12, -0.07, 0.95])
+    u, v = k.fx * point[0] / point[2] + k.cx, k.fy * point[1] / point[2] + k.cy
+    np.testing.assert_allclose([b.fx * point[0] / point[2] + b.cx, b.fy * point[1] / point[2] + b.cy],
+                               [(u + 0.5) / 2 - 0.5, (v + 0.5) / 2 - 0.5])
+
+
+@pytest.mark.parametrize("factor", [0, -2, 1.5, True, "2"])
+def test_a_bad_binning_factor_raises_its_own_error(factor):
+    with pytest.raises(fs.DepthBinningError, match="factor"):
+        fs.bin_depth(np.ones((64, 64), np.float32), factor)
+
+
+def test_binning_into_blocks_larger_than_the_image_allows_raises():
+    with pytest.raises(fs.DepthBinningError, match="leaves 12 x 12 px"):
+        fs.bin_depth(np.ones((50, 50), np.float32), 4)
+    with pytest.raises(fs.DepthBinningError, match="min_valid_share"):
+        fs.bin_depth(np.ones((64, 64), np.float32), 2, min_valid_share=0.0)
+
+
+def test_a_double_size_frame_binned_is_the_frame_again_and_analysed_alike(scene_one_fold):
+    scene = scene_one_fold
+    big = np.repeat(np.repeat(scene.depth, 2, axis=0), 2, axis=1)
+    k = scene.intrinsics
+    big_camera = replace(k, fx=2 * k.fx, fy=2 * k.fy, cx=2 * k.cx + 0.5, cy=2 * k.cy + 0.5, width=2 * k.width,
+                         height=2 * k.height)
+    binned, camera = fs.bin_depth(big, 2, intrinsics=big_camera)
+    np.testing.assert_array_equal(binned, scene.depth)
+    np.testing.assert_allclose([camera.fx, camera.fy, camera.cx, camera.cy], [k.fx, k.fy, k.cx, k.cy])
+    res = fs.analyze(binned, n_folds=1, method="dfs", intrinsics=camera)
+    np.testing.assert_allclose(res.axes, fs.analyze(scene.depth, n_folds=1, method="dfs", intrinsics=k).axes)
