@@ -372,9 +372,9 @@ def axis_candidates(
                         segs.append([start_tip, reading.tip[c] if c >= 0 else edges.segments[run[-1], 1]])
                     if c >= 0 and passable[c] and len(run) < max_run and int(corners[c, 1]) not in run:
                         grown.append(run + [int(corners[c, 1])])
-                for j in bridges.get(run[-1], ()):
-                    if len(run) < max_run and j not in run:
-                        grown.append(run + [j])
+                j = bridges.get(run[-1], -1)
+                if j >= 0 and len(run) < max_run and j not in run:
+                    grown.append(run + [j])
             frontier = grown
     starts_a, ends_a = np.asarray(starts, np.int64), np.asarray(ends, np.int64)
     segment = np.asarray(segs, float).reshape(-1, 2, 2)
@@ -385,8 +385,8 @@ def axis_candidates(
 
 
 def _outline_bridges(edges: Edges, corners: np.ndarray, *, max_gap_frac: float = 0.2, max_angle_deg: float = 15.0,
-                     offset_frac: float = 0.025, min_offset_px: float = 3.0) -> dict[int, list[int]]:
-    """For each outline edge, the nearest outline edge continuing its line further on (a list of one).
+                     offset_frac: float = 0.025, min_offset_px: float = 3.0) -> dict[int, int]:
+    """For each outline edge, the nearest outline edge continuing its line further on.
 
     On thin cloth a fold's outline is found in pieces: where its step fades under the noise the
     edge stops, or the contour jogs off the line for a few pixels, and no corner (or only an L)
@@ -400,7 +400,7 @@ def _outline_bridges(edges: Edges, corners: np.ndarray, *, max_gap_frac: float =
     every continuation made 870 candidates against 233 without bridges, the nearest 586.
     """
     idx = np.flatnonzero(edges.outline)
-    out: dict[int, list[int]] = {}
+    out: dict[int, list] = {}
     if len(idx) < 2 or not edges.max_dx > 0:
         return out
     seg = edges.segments[idx]
@@ -428,7 +428,7 @@ def _outline_bridges(edges: Edges, corners: np.ndarray, *, max_gap_frac: float =
         i, j = int(idx[a]), int(idx[b])
         if (i, j) not in joined:
             out.setdefault(i, []).append((float(gap[a, b]), j))
-    return {i: [min(v)[1]] for i, v in out.items()}
+    return {i: min(v)[1] for i, v in out.items()}
 
 
 def _axis_features(edges, reading, runs, starts, ends, segment) -> np.ndarray:

@@ -226,7 +226,8 @@ def bin_depth(
     mean of the readings in its block; a block with fewer than ``min_valid_share`` of its pixels
     read is missing (NaN). Rows and columns past the last whole block are dropped. A pixel (x, y)
     of the binned image is ((x + 0.5)·factor − 0.5, (y + 0.5)·factor − 0.5) of the input, and a
-    binned mask is the input's by ``np.repeat`` along both axes (padded by what was dropped).
+    mask on the binned grid maps back by ``np.repeat`` along both axes (padded with the rows and
+    columns dropped).
 
     Parameters
     ----------

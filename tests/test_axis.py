@@ -202,7 +202,7 @@ def test_a_run_bridges_a_jog_in_the_outline_along_its_line():
     segs = [[A, D], [D, m], [m, j], [j, m2], [m2, C], [C, B], [B, A]]
     corners = [[0, 1], [1, 2], [2, 3], [3, 4], [4, 5], [5, 6], [6, 0]]
     edges, junctions = _edges(segs, [True] * 7), _junctions(corners)
-    assert _outline_bridges(edges, junctions.corners) == {1: [4]}
+    assert _outline_bridges(edges, junctions.corners) == {1: 4}
     cand = axis_candidates(edges, junctions, _beliefs([]))
     assert (1, 4) in cand.edges
     np.testing.assert_allclose(cand.segment[cand.edges.index((1, 4))], [D, C])
@@ -220,7 +220,7 @@ def test_no_bridge_leaves_an_edge_a_straight_corner_continues():
     segs = [[A, D], [D, m], [m, m2], [m3, C], [C, B], [B, A]]
     corners = [[0, 1], [1, 2], [3, 4], [4, 5], [5, 0]]
     edges, junctions = _edges(segs, [True] * 6), _junctions(corners)
-    assert _outline_bridges(edges, junctions.corners) == {1: [3], 2: [3]}
+    assert _outline_bridges(edges, junctions.corners) == {1: 3, 2: 3}
     cand = axis_candidates(edges, junctions, _beliefs([]))
     assert (1, 2, 3) in cand.edges and (1, 3) not in cand.edges
     np.testing.assert_allclose(cand.segment[cand.edges.index((1, 2, 3))], [D, C])
