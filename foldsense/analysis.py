@@ -8,16 +8,16 @@ and returns an :class:`Analysis`.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
 from .axis import Axes, AxisModel, axis_candidates, lengthen_axis, select_axes
-from .depth import DEPTH_SCALE_MM, DepthParams, prepare_depth
+from .depth import DEPTH_SCALE_MM, DepthParams, bin_depth, prepare_depth
 from .dictionary import JunctionBeliefs, JunctionDictionary, classify_junctions
 from .edges import EdgeParams, Edges, detect_edges
-from .errors import MethodError
+from .errors import DepthBinningError, GarmentMaskError, MethodError
 from .graph import GraphResult, infer_labels
 from .junctions import JunctionParams, Junctions, find_junctions
 from .layers import (chain_flap, double_layer_flap, edge_labels, edges_along, lower_layer, mask_polygon, nearer_to_axis,
@@ -26,7 +26,7 @@ from .search import SearchParams, layer_affinity, search_upper_layer
 from .threads import with_single_threaded_blas
 from .types import KINECT, DepthFrame, Intrinsics, Label, readonly
 
-__all__ = ["LABEL_NAMES", "METHODS", "Analysis", "analyze"]
+__all__ = ["LABEL_NAMES", "METHODS", "Analysis", "analyze", "working_bin_factor"]
 
 LABEL_NAMES = tuple(str(label) for label in Label)
 """("axis", "upper", "lower", "noise"): the order of the labels and of the marginals' columns."""
@@ -88,6 +88,12 @@ class Analysis:
         :func:`foldsense.layers.double_layer_flap`; for "dfs" the edges along its rim are then
         labelled upper), or "none"; "+height" after a chain's source where the chain's flap
         disagreed with that double layer and was cut to it (:func:`foldsense.layers.reconcile_flap`).
+    bin_factor : int
+        1, or the side of the blocks a frame wider than ``working_width_px`` was binned by before
+        the stages (:func:`foldsense.depth.bin_depth`). Every field above ``junctions`` is on the
+        input's grid; ``junctions`` and the stages' own outputs (``frame``, ``edge_set``,
+        ``beliefs``, ``axis_set``, ``graph_result``) are on the binned grid, whose pixel (x, y) is
+        ((x + 0.5)·bin_factor − 0.5, (y + 0.5)·bin_factor − 0.5) of the input.
     """
 
     axes: list
@@ -111,6 +117,7 @@ class Analysis:
     axis_set: Axes | None = None
     graph_result: GraphResult | None = None
     flap_sources: tuple = ()
+    bin_factor: int = 1
 
     def to_dict(self) -> dict:
         """A JSON-ready summary: axes, polygons, edges with labels and marginals, timings."""
@@ -126,6 +133,7 @@ class Analysis:
             "labels": list(self.labels),
             "marginals": np.asarray(self.marginals, float).round(4).tolist(),
             "timings_ms": {k: round(float(v), 2) for k, v in self.timings_ms.items()},
+            "bin_factor": int(self.bin_factor),
         }
 
     def __repr__(self) -> str:
@@ -150,6 +158,7 @@ def analyze(
     junction_params: JunctionParams = JunctionParams(),
     search_params: SearchParams = SearchParams(),
     garment_mask: np.ndarray | None = None,
+    working_width_px: int | None = 640,
 ) -> Analysis:
     """Find the fold axes and layers of a garment lying on a table, from one top-view depth image.
 
@@ -180,6 +189,14 @@ def analyze(
         The garment's pixels (non-zero = garment) if known from elsewhere — a segmentation of a
         registered colour image, or the ground truth for an ablation; it replaces the depth
         stage's segmentation (:func:`~foldsense.depth.prepare_depth`).
+    working_width_px : int or None
+        The stages' thresholds are in pixels, the paper's, for a 640×480 Kinect: a frame at least
+        1.5 times this wide is binned by ``round(width / working_width_px)`` first
+        (:func:`~foldsense.depth.bin_depth`, ``intrinsics`` and ``garment_mask`` alike), and the
+        result's axes, edges, polygons and masks are mapped back onto the input's grid
+        (``Analysis.bin_factor``). On 60 one-fold scenes rendered at 1280×960
+        (``benchmarks/resolution_sweep.py``) axes / flaps read 50 / 29 unbinned, 54 / 36 binned.
+        None: never bin.
 
     Returns
     -------
@@ -203,6 +220,16 @@ def analyze(
         raise MethodError(f"unknown method {method!r}; choose one of {', '.join(METHODS)}")
     if n_folds is not None and (not isinstance(n_folds, (int, np.integer)) or n_folds < 0):
         raise MethodError(f"n_folds must be None or a non-negative int, not {n_folds!r}")
+    factor = working_bin_factor(np.shape(depth), working_width_px)
+    if factor > 1:
+        t_bin = time.perf_counter()
+        small, camera = bin_depth(depth, factor, intrinsics=intrinsics, depth_scale=depth_scale)
+        mask = None if garment_mask is None else _binned_mask(garment_mask, factor, np.shape(depth), small.shape)
+        ms = 1e3 * (time.perf_counter() - t_bin)
+        res = analyze(small, n_folds, method, graph=graph, intrinsics=camera, dictionary=dictionary, axis_model=axis_model,
+                      depth_params=depth_params, edge_params=edge_params, junction_params=junction_params,
+                      search_params=search_params, garment_mask=mask, working_width_px=None)
+        return _on_input_grid(res, factor, np.shape(depth), ms)
     times: dict[str, float] = {}
     t0 = last = time.perf_counter()
 
@@ -304,6 +331,60 @@ def analyze(
         axis_set=axes,
         graph_result=graph_result,
         flap_sources=tuple(flap_sources),
+    )
+
+
+def working_bin_factor(shape: tuple, working_width_px: int | None) -> int:
+    """The block side :func:`analyze` bins a frame of ``shape`` (H, W) by: ``round(W /
+    working_width_px)`` when W is at least 1.5 × ``working_width_px``, else 1 (and 1 for None or
+    a shape that is not 2-D, which the depth stage then refuses)."""
+    if working_width_px is None:
+        return 1
+    if isinstance(working_width_px, bool) or not isinstance(working_width_px, (int, np.integer)) or working_width_px < 16:
+        raise DepthBinningError(f"working_width_px must be None or an int of at least 16 (pixels), got {working_width_px!r}")
+    if len(shape) != 2 or shape[1] < 1.5 * working_width_px:
+        return 1
+    return max(1, int(np.floor(shape[1] / working_width_px + 0.5)))
+
+
+def _binned_mask(mask, factor: int, shape: tuple, binned_shape: tuple) -> np.ndarray:
+    """A garment mask of the input's ``shape``, on the grid binned by ``factor``: blocks half garment."""
+    arr = np.asarray(mask)
+    if arr.shape != tuple(shape) or not (arr.dtype == bool or np.issubdtype(arr.dtype, np.integer)):
+        raise GarmentMaskError(f"garment_mask must be a boolean or integer image of the depth's shape {tuple(shape)}, "
+                               f"got {arr.dtype} {arr.shape}")
+    rows, cols = binned_shape
+    blocks = (arr[: rows * factor, : cols * factor] != 0).reshape(rows, factor, cols, factor)
+    return blocks.mean(axis=(1, 3)) >= 0.5
+
+
+def _on_input_grid(res: Analysis, factor: int, shape: tuple, bin_ms: float) -> Analysis:
+    """``res``, made on a frame binned by ``factor``, with its pixel outputs on the input's ``shape``."""
+
+    def points(a) -> np.ndarray:
+        return (np.asarray(a, float) + 0.5) * factor - 0.5
+
+    def mask(m: np.ndarray) -> np.ndarray:
+        big = np.repeat(np.repeat(m, factor, axis=0), factor, axis=1)
+        out = np.zeros(shape, m.dtype)
+        out[: big.shape[0], : big.shape[1]] = big
+        return readonly(out)
+
+    times = dict(res.timings_ms)
+    times["depth"] = times.get("depth", 0.0) + bin_ms
+    times["total"] = times.get("total", 0.0) + bin_ms
+    return replace(
+        res,
+        axes=[tuple(tuple(float(v) for v in end) for end in points(s)) for s in res.axes],
+        layers=[mask(m) for m in res.layers],
+        upper_mask=mask(res.upper_mask),
+        upper_prob=mask(res.upper_prob),
+        lower_mask=mask(res.lower_mask),
+        garment_mask=mask(res.garment_mask),
+        polygons=[points(p).reshape(-1, 2) for p in res.polygons],
+        edges=readonly(points(res.edges).reshape(-1, 2, 2)),
+        timings_ms=times,
+        bin_factor=int(factor),
     )
 
 

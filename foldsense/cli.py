@@ -88,8 +88,9 @@ def build_parser() -> argparse.ArgumentParser:
     analyze.add_argument("--mask", type=Path, default=None,
                          help="garment mask (.png or .npy, non-zero = garment) to use instead of the depth segmentation")
     analyze.add_argument("--bin", type=int, default=1, metavar="N",
-                         help="average N x N blocks first (a frame larger than 640x480: the thresholds are a Kinect's); "
-                              "the intrinsics, the mask and every output follow the binned frame")
+                         help="average N x N blocks first and work on the binned frame: the intrinsics, the mask and every "
+                              "output follow it (without it a frame 960 px or wider is binned inside analyze and the "
+                              "outputs mapped back onto its own grid)")
 
     evaluate = sub.add_parser("evaluate", help="score a stage on held-out synthetic scenes")
     evaluate.add_argument("stage", choices=("depth", "junctions", "pipeline"), help="which stage")

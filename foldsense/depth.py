@@ -221,8 +221,9 @@ def bin_depth(
     """A depth image binned ``factor`` × ``factor``, with the camera that sees it.
 
     The pipeline's pixel thresholds are the paper's, set for a 640×480 Kinect: a frame of twice
-    that size loses flaps (``benchmarks/rig_sweep.py``), so bin a larger frame to about 640×480
-    before :func:`foldsense.analyze` and pass it the returned intrinsics. Each output pixel is the
+    that size loses flaps (``benchmarks/resolution_sweep.py``), so :func:`foldsense.analyze` bins a
+    frame at least 960 px wide by itself (its ``working_width_px``) and maps its results back;
+    this is that step on its own, for a caller who wants the binned frame. Each output pixel is the
     mean of the readings in its block; a block with fewer than ``min_valid_share`` of its pixels
     read is missing (NaN). Rows and columns past the last whole block are dropped. A pixel (x, y)
     of the binned image is ((x + 0.5)·factor − 0.5, (y + 0.5)·factor − 0.5) of the input, and a

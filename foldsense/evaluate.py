@@ -7,7 +7,7 @@ the two ranges are disjoint, and nothing is ever tuned on an evaluation seed.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -283,9 +283,11 @@ def score_scene(scene, analysis) -> SceneOutcome:
         iou = float((pred & true).sum() / max((pred | true).sum(), 1))
         ious.append(iou)
         correct += iou >= FLAP_IOU
+    # the stages' own outputs are on the binned grid of a frame analyze binned (Analysis.bin_factor)
+    f = int(getattr(analysis, "bin_factor", 1))
     cand = analysis.axis_set.candidates if analysis.axis_set is not None else None
     if cand is not None and len(cand):
-        c_truth = axis_truth(cand.segment, scene.axes, tol)
+        c_truth = axis_truth((np.asarray(cand.segment, float) + 0.5) * f - 0.5, scene.axes, tol)
         c_pred = analysis.axis_set.probability > 0.5
     else:
         c_truth = c_pred = np.zeros(0, bool)
@@ -293,7 +295,10 @@ def score_scene(scene, analysis) -> SceneOutcome:
     from .truth import match_edges
     from .types import Label
 
-    upper_truth = match_edges(analysis.edge_set, scene).label == int(Label.UPPER)
+    edge_set = analysis.edge_set
+    if f != 1:
+        edge_set = replace(edge_set, segments=np.asarray(analysis.edges, float), max_dx=f * edge_set.max_dx)
+    upper_truth = match_edges(edge_set, scene).label == int(Label.UPPER)
     upper_p = np.asarray(analysis.marginals, float)[:, int(Label.UPPER)]
     return SceneOutcome(int(scene.seed), scene.n_folds, len(analysis.axes), matched, correct, tuple(ious), exact,
                         c_truth, c_pred, dict(analysis.timings_ms), upper_probability=upper_p, upper_truth=upper_truth)

@@ -329,3 +329,59 @@ def test_analyze_command_bins_a_large_frame(tmp_path, scene_one_fold, capsys):
     np.testing.assert_allclose(json.loads(js.read_text())["axes"], expected.axes)
     assert main(["analyze", str(path), "--bin", "0", "--json", str(tmp_path / "never.json")]) == 2
     assert not (tmp_path / "never.json").exists()
+
+
+def _double(scene):
+    """The scene's frame at twice the size (each pixel a 2 × 2 block) and the camera that sees it."""
+    k = scene.intrinsics
+    camera = replace(k, fx=2 * k.fx, fy=2 * k.fy, cx=2 * k.cx + 0.5, cy=2 * k.cy + 0.5, width=2 * k.width,
+                     height=2 * k.height)
+    return np.repeat(np.repeat(scene.depth, 2, axis=0), 2, axis=1), camera
+
+
+def _up(mask):
+    return np.repeat(np.repeat(mask, 2, axis=0), 2, axis=1)
+
+
+@pytest.mark.parametrize("method", ["dfs", "graph"])
+def test_a_frame_twice_the_kinects_size_is_binned_and_its_results_mapped_back(scene_one_fold, method):
+    big, camera = _double(scene_one_fold)
+    small = fs.analyze(scene_one_fold.depth, n_folds=1, method=method, intrinsics=scene_one_fold.intrinsics)
+    res = fs.analyze(big, n_folds=1, method=method, intrinsics=camera)
+    assert (small.bin_factor, res.bin_factor) == (1, 2)
+    np.testing.assert_allclose(res.axes, (np.asarray(small.axes) + 0.5) * 2 - 0.5)
+    np.testing.assert_allclose(res.edges, (small.edges + 0.5) * 2 - 0.5)
+    for a, b in zip(res.layers, small.layers, strict=True):
+        np.testing.assert_array_equal(a, _up(b))
+    for name in ("upper_mask", "lower_mask", "garment_mask", "upper_prob"):
+        np.testing.assert_array_equal(getattr(res, name), _up(getattr(small, name)))
+    assert res.marginals.shape == small.marginals.shape and res.labels == small.labels
+    assert res.frame.height.shape == (480, 640)  # the stages' own outputs stay on the binned grid
+    assert res.to_dict()["bin_factor"] == 2
+    from foldsense import plot
+
+    overlay = plot.analysis_overlay(res)  # drawn on the input's grid
+    assert overlay.shape[0] >= 960 and overlay.shape[1] >= 2 * 1280
+
+
+def test_binning_is_off_with_no_working_width_and_takes_a_full_size_mask(scene_one_fold):
+    big, camera = _double(scene_one_fold)
+    raw = fs.analyze(big, n_folds=1, method="dfs", intrinsics=camera, working_width_px=None)
+    assert raw.bin_factor == 1 and raw.frame.height.shape == (960, 1280)
+    masked = fs.analyze(big, n_folds=1, method="dfs", intrinsics=camera, garment_mask=_up(scene_one_fold.garment_mask))
+    told = fs.analyze(scene_one_fold.depth, n_folds=1, method="dfs", intrinsics=scene_one_fold.intrinsics,
+                      garment_mask=scene_one_fold.garment_mask)
+    np.testing.assert_array_equal(masked.garment_mask, _up(told.garment_mask))
+    np.testing.assert_allclose(masked.axes, (np.asarray(told.axes) + 0.5) * 2 - 0.5)
+    with pytest.raises(fs.GarmentMaskError, match="shape"):
+        fs.analyze(big, garment_mask=scene_one_fold.garment_mask)
+    with pytest.raises(fs.DepthBinningError, match="working_width_px"):
+        fs.analyze(big, working_width_px=8)
+
+
+def test_the_working_bin_factor():
+    from foldsense.analysis import working_bin_factor
+
+    assert [working_bin_factor(s, 640) for s in ((480, 640), (480, 848), (480, 959), (480, 960), (720, 1280), (1080, 1920))] \
+        == [1, 1, 1, 2, 2, 3]
+    assert working_bin_factor((960, 1280), None) == 1 and working_bin_factor((960, 1280), 320) == 4
