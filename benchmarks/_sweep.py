@@ -10,16 +10,18 @@ from foldsense.synth import make_scene
 
 
 def print_sweep(variants: dict, *, n: int, first_seed: int, method: str, what: str) -> None:
-    """For each ``{name: SceneConfig overrides}`` variant, one table row: axes and flaps (IoU ≥ 0.8)
-    right and frames refused over the one-fold scenes of seeds ``first_seed …``."""
+    """For each ``{name: SceneConfig overrides}`` variant (or ``{name: (overrides, analyze's keyword
+    arguments)}``), one table row: axes and flaps (IoU ≥ 0.8) right and frames refused over the
+    one-fold scenes of seeds ``first_seed …``."""
     print(f"{n} one-fold scenes from seed {first_seed}, method {method}")
     print(f"| {what} | axes right | flaps right | refused |\n|---|---|---|---|")
-    for name, overrides in variants.items():
+    for name, variant in variants.items():
+        overrides, options = variant if isinstance(variant, tuple) else (variant, {})
         axes = flaps = refused = 0
         for seed in range(first_seed, first_seed + n):
             scene = make_scene(seed, n_folds=1, **overrides)
             try:
-                result = fs.analyze(scene.depth, n_folds=1, method=method, intrinsics=scene.intrinsics)
+                result = fs.analyze(scene.depth, n_folds=1, method=method, intrinsics=scene.intrinsics, **options)
             except fs.FoldsenseError:
                 refused += 1
                 continue
