@@ -7,7 +7,8 @@ each stage is a plain function over numpy arrays and small frozen dataclasses.
 from __future__ import annotations
 
 from . import errors
-from .depth import DepthParams, as_depth_metres, bin_depth, fit_table_plane, load_depth, load_mask, prepare_depth
+from .depth import (DepthParams, as_depth_metres, bin_depth, bin_mask, fit_table_plane, load_depth, load_mask,
+                    prepare_depth)
 from .edges import EdgeParams, Edges, detect_edges
 from .junctions import FEATURE_NAMES, JunctionParams, Junctions, find_junctions
 from .dictionary import JUNCTION_CLASSES, JunctionBeliefs, JunctionDictionary, classify_junctions
@@ -29,6 +30,7 @@ __all__ = [
     "DepthParams",
     "as_depth_metres",
     "bin_depth",
+    "bin_mask",
     "load_depth",
     "load_mask",
     "fit_table_plane",

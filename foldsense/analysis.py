@@ -14,10 +14,10 @@ from pathlib import Path
 import numpy as np
 
 from .axis import Axes, AxisModel, axis_candidates, lengthen_axis, select_axes
-from .depth import DEPTH_SCALE_MM, DepthParams, bin_depth, prepare_depth
+from .depth import DEPTH_SCALE_MM, DepthParams, bin_depth, bin_mask, prepare_depth
 from .dictionary import JunctionBeliefs, JunctionDictionary, classify_junctions
 from .edges import EdgeParams, Edges, detect_edges
-from .errors import DepthBinningError, GarmentMaskError, MethodError
+from .errors import DepthBinningError, MethodError
 from .graph import GraphResult, infer_labels
 from .junctions import JunctionParams, Junctions, find_junctions
 from .layers import (chain_flap, double_layer_flap, edge_labels, edges_along, lower_layer, mask_polygon, nearer_to_axis,
@@ -224,7 +224,7 @@ def analyze(
     if factor > 1:
         t_bin = time.perf_counter()
         small, camera = bin_depth(depth, factor, intrinsics=intrinsics, depth_scale=depth_scale)
-        mask = None if garment_mask is None else _binned_mask(garment_mask, factor, np.shape(depth), small.shape)
+        mask = None if garment_mask is None else bin_mask(garment_mask, factor, shape=np.shape(depth))
         ms = 1e3 * (time.perf_counter() - t_bin)
         res = analyze(small, n_folds, method, graph=graph, intrinsics=camera, dictionary=dictionary, axis_model=axis_model,
                       depth_params=depth_params, edge_params=edge_params, junction_params=junction_params,
@@ -345,17 +345,6 @@ def working_bin_factor(shape: tuple, working_width_px: int | None) -> int:
     if len(shape) != 2 or shape[1] < 1.5 * working_width_px:
         return 1
     return max(1, int(np.floor(shape[1] / working_width_px + 0.5)))
-
-
-def _binned_mask(mask, factor: int, shape: tuple, binned_shape: tuple) -> np.ndarray:
-    """A garment mask of the input's ``shape``, on the grid binned by ``factor``: blocks half garment."""
-    arr = np.asarray(mask)
-    if arr.shape != tuple(shape) or not (arr.dtype == bool or np.issubdtype(arr.dtype, np.integer)):
-        raise GarmentMaskError(f"garment_mask must be a boolean or integer image of the depth's shape {tuple(shape)}, "
-                               f"got {arr.dtype} {arr.shape}")
-    rows, cols = binned_shape
-    blocks = (arr[: rows * factor, : cols * factor] != 0).reshape(rows, factor, cols, factor)
-    return blocks.mean(axis=(1, 3)) >= 0.5
 
 
 def _on_input_grid(res: Analysis, factor: int, shape: tuple, bin_ms: float) -> Analysis:

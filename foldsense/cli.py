@@ -169,7 +169,7 @@ def main(argv: list[str] | None = None) -> int:
 
             from . import plot
             from .analysis import analyze
-            from .depth import bin_depth, load_depth, load_mask
+            from .depth import bin_depth, bin_mask, load_depth, load_mask
             from .types import KINECT, Intrinsics
 
             mask = None if args.mask is None else load_mask(args.mask)
@@ -181,10 +181,8 @@ def main(argv: list[str] | None = None) -> int:
             if args.bin != 1:
                 shape = depth.shape
                 depth, intrinsics = bin_depth(depth, args.bin, intrinsics=intrinsics, depth_scale=args.depth_scale)
-                if mask is not None and mask.shape == shape:
-                    rows, cols = depth.shape
-                    blocks = mask[: rows * args.bin, : cols * args.bin].reshape(rows, args.bin, cols, args.bin)
-                    mask = blocks.astype(bool).mean(axis=(1, 3)) >= 0.5
+                if mask is not None:
+                    mask = bin_mask(mask, args.bin, shape=shape)
                 print(f"binned {shape[1]}x{shape[0]} by {args.bin} to {depth.shape[1]}x{depth.shape[0]}")
             result = analyze(depth, n_folds=args.folds, method=args.method, depth_scale=args.depth_scale,
                              garment_mask=mask, intrinsics=intrinsics,

@@ -48,6 +48,7 @@ __all__ = [
     "DepthParams",
     "as_depth_metres",
     "bin_depth",
+    "bin_mask",
     "load_depth",
     "load_mask",
     "fit_table_plane",
@@ -277,6 +278,41 @@ def bin_depth(
     camera = replace(intrinsics, fx=intrinsics.fx / f, fy=intrinsics.fy / f, cx=(intrinsics.cx + 0.5) / f - 0.5,
                      cy=(intrinsics.cy + 0.5) / f - 0.5, width=cols, height=rows)
     return binned, camera
+
+
+def bin_mask(mask: np.ndarray, factor: int, /, *, shape: tuple[int, int] | None = None) -> np.ndarray:
+    """A garment mask on the grid :func:`bin_depth` bins its depth image onto: a block is garment
+    where at least half its pixels are.
+
+    Parameters
+    ----------
+    mask : (H, W) bool or integer array
+        Non-zero = garment.
+    factor : int
+        Block side (pixels), at least 1.
+    shape : (H, W), optional
+        The depth image's shape, which the mask must have.
+
+    Returns
+    -------
+    (H // factor, W // factor) bool
+
+    Raises
+    ------
+    GarmentMaskError
+        Not a 2-D boolean or integer image (of ``shape``, when given).
+    DepthBinningError
+        ``factor`` not a positive integer.
+    """
+    arr = np.asarray(mask)
+    if arr.ndim != 2 or (shape is not None and arr.shape != tuple(shape)):
+        raise GarmentMaskError(f"the garment mask has shape {arr.shape}, the depth image {tuple(shape or ())}: they must match")
+    garment = _as_mask(arr, "the garment mask")
+    if isinstance(factor, bool) or not isinstance(factor, (int, np.integer)) or factor < 1:
+        raise DepthBinningError(f"factor must be a positive int (pixels), got {factor!r}")
+    f = int(factor)
+    rows, cols = garment.shape[0] // f, garment.shape[1] // f
+    return garment[: rows * f, : cols * f].reshape(rows, f, cols, f).mean(axis=(1, 3)) >= 0.5
 
 
 def _metres_and_median(depth: np.ndarray, depth_scale: float) -> tuple[np.ndarray, np.ndarray, float]:

@@ -580,3 +580,19 @@ def test_a_double_size_frame_binned_is_the_frame_again_and_analysed_alike(scene_
     np.testing.assert_allclose([camera.fx, camera.fy, camera.cx, camera.cy], [k.fx, k.fy, k.cx, k.cy])
     res = fs.analyze(binned, n_folds=1, method="dfs", intrinsics=camera)
     np.testing.assert_allclose(res.axes, fs.analyze(scene.depth, n_folds=1, method="dfs", intrinsics=k).axes)
+
+
+def test_a_mask_is_binned_by_the_majority_of_each_block():
+    mask = np.zeros((33, 34), np.uint8)
+    mask[:2, :2] = [[1, 1], [1, 0]]  # three of four: garment
+    mask[:2, 2:4] = [[1, 0], [0, 0]]  # one of four: not
+    mask[2:4, :2] = [[1, 1], [0, 0]]  # half: garment
+    binned = fs.bin_mask(mask, 2, shape=(33, 34))
+    assert binned.shape == (16, 17) and binned.dtype == bool
+    assert binned[0, 0] and not binned[0, 1] and binned[1, 0] and binned.sum() == 2
+    with pytest.raises(fs.GarmentMaskError, match="shape"):
+        fs.bin_mask(mask, 2, shape=(32, 34))
+    with pytest.raises(fs.GarmentMaskError, match="boolean or integer"):
+        fs.bin_mask(mask.astype(float), 2)
+    with pytest.raises(fs.DepthBinningError, match="factor"):
+        fs.bin_mask(mask, 0)
