@@ -337,14 +337,18 @@ def analyze(
 def working_bin_factor(shape: tuple, working_width_px: int | None) -> int:
     """The block side :func:`analyze` bins a frame of ``shape`` (H, W) by: ``round(W /
     working_width_px)`` when W is at least 1.5 × ``working_width_px``, else 1 (and 1 for None or
-    a shape that is not 2-D, which the depth stage then refuses)."""
+    a shape that is not 2-D, which the depth stage then refuses); lowered where it would leave a
+    side under the depth stage's 16 px, so an odd strip of a frame is refused for what it is."""
     if working_width_px is None:
         return 1
     if isinstance(working_width_px, bool) or not isinstance(working_width_px, (int, np.integer)) or working_width_px < 16:
         raise DepthBinningError(f"working_width_px must be None or an int of at least 16 (pixels), got {working_width_px!r}")
     if len(shape) != 2 or shape[1] < 1.5 * working_width_px:
         return 1
-    return max(1, int(np.floor(shape[1] / working_width_px + 0.5)))
+    factor = max(1, int(np.floor(shape[1] / working_width_px + 0.5)))
+    while factor > 1 and min(shape) // factor < 16:
+        factor -= 1
+    return factor
 
 
 def _on_input_grid(res: Analysis, factor: int, shape: tuple, bin_ms: float) -> Analysis:

@@ -385,3 +385,7 @@ def test_the_working_bin_factor():
     assert [working_bin_factor(s, 640) for s in ((480, 640), (480, 848), (480, 959), (480, 960), (720, 1280), (1080, 1920))] \
         == [1, 1, 1, 2, 2, 3]
     assert working_bin_factor((960, 1280), None) == 1 and working_bin_factor((960, 1280), 320) == 4
+    # never below the depth stage's 16 px a side: such a strip is refused as the strip it is
+    assert working_bin_factor((20, 2000), 640) == 1 and working_bin_factor((40, 2000), 640) == 2
+    with pytest.raises(fs.NoGarmentError):
+        fs.analyze(np.full((20, 2000), 0.9, np.float32))
