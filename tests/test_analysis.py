@@ -389,3 +389,21 @@ def test_the_working_bin_factor():
     assert working_bin_factor((20, 2000), 640) == 1 and working_bin_factor((40, 2000), 640) == 2
     with pytest.raises(fs.NoGarmentError):
         fs.analyze(np.full((20, 2000), 0.9, np.float32))
+
+
+def test_a_scene_rendered_at_twice_the_size_is_scored_on_its_own_grid():
+    # rendered natively at 1280 x 960 (the focal lengths doubled): analyze bins it, and score_scene
+    # maps the candidates and edges of the binned grid back before matching them to the truth
+    camera = fs.Intrinsics(fx=1050.0, fy=1050.0, cx=639.5, cy=479.5, width=1280, height=960)
+    scene = make_scene(103, n_folds=1, thickness_range=(0.003, 0.010), intrinsics=camera)
+    res = fs.analyze(scene.depth, n_folds=1, method="dfs", intrinsics=camera)
+    outcome = score_scene(scene, res)
+    assert res.bin_factor == 2 and res.layers[0].shape == (960, 1280)
+    assert (outcome.axes_matched, outcome.flaps_correct) == (1, 1)
+    assert outcome.candidate_truth.any()
+    # the edges on the binned grid, matched unmapped, would meet no flap segment at all
+    from foldsense.truth import match_edges
+    from foldsense.types import Label
+
+    assert outcome.upper_truth.sum() >= 3
+    assert not (match_edges(res.edge_set, scene).label == int(Label.UPPER)).any()
