@@ -137,8 +137,9 @@ class Analysis:
         }
 
     def __repr__(self) -> str:
+        binned = f", binned by {self.bin_factor}" if self.bin_factor > 1 else ""
         return (f"Analysis(method={self.method!r}, axes={len(self.axes)}, edges={len(self.edges)}, "
-                f"upper={int(self.upper_mask.sum())} px, lower={int(self.lower_mask.sum())} px, "
+                f"upper={int(self.upper_mask.sum())} px, lower={int(self.lower_mask.sum())} px{binned}, "
                 f"{self.timings_ms.get('total', 0):.0f} ms)")
 
 

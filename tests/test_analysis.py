@@ -357,7 +357,7 @@ def test_a_frame_twice_the_kinects_size_is_binned_and_its_results_mapped_back(sc
         np.testing.assert_array_equal(getattr(res, name), _up(getattr(small, name)))
     assert res.marginals.shape == small.marginals.shape and res.labels == small.labels
     assert res.frame.height.shape == (480, 640)  # the stages' own outputs stay on the binned grid
-    assert res.to_dict()["bin_factor"] == 2
+    assert res.to_dict()["bin_factor"] == 2 and "binned by 2" in repr(res) and "binned" not in repr(small)
     from foldsense import plot
 
     overlay = plot.analysis_overlay(res)  # drawn on the input's grid
