@@ -22,6 +22,7 @@ from .graph import GraphResult, infer_labels
 from .junctions import JunctionParams, Junctions, find_junctions
 from .layers import (chain_flap, double_layer_flap, edge_labels, edges_along, lower_layer, mask_polygon, nearer_to_axis,
                      reconcile_flap, snap_to_steps)
+from .raster import unbinned, unbinned_points
 from .search import SearchParams, layer_affinity, search_upper_layer
 from .threads import with_single_threaded_blas
 from .types import KINECT, DepthFrame, Intrinsics, Label, readonly
@@ -356,13 +357,10 @@ def _on_input_grid(res: Analysis, factor: int, shape: tuple, bin_ms: float) -> A
     """``res``, made on a frame binned by ``factor``, with its pixel outputs on the input's ``shape``."""
 
     def points(a) -> np.ndarray:
-        return (np.asarray(a, float) + 0.5) * factor - 0.5
+        return unbinned_points(a, factor)
 
     def mask(m: np.ndarray) -> np.ndarray:
-        big = np.repeat(np.repeat(m, factor, axis=0), factor, axis=1)
-        out = np.zeros(shape, m.dtype)
-        out[: big.shape[0], : big.shape[1]] = big
-        return readonly(out)
+        return readonly(unbinned(m, factor, shape))
 
     times = dict(res.timings_ms)
     times["depth"] = times.get("depth", 0.0) + bin_ms

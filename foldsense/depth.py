@@ -41,7 +41,7 @@ from .errors import (
     NoGarmentError,
     NoValidDepthError,
 )
-from .raster import column_trimmed_mean, fill_holes, grown_box, median, square_of_disk, thinned_at
+from .raster import blocks, column_trimmed_mean, fill_holes, grown_box, median, square_of_disk, thinned_at
 from .types import KINECT, DepthFrame, Intrinsics, TablePlane, readonly
 
 __all__ = [
@@ -259,19 +259,17 @@ def bin_depth(
     DepthDtypeError, DepthShapeError, EmptyDepthError, DepthValueError, NoValidDepthError
         Bad depth input (see :func:`as_depth_metres`).
     """
-    if isinstance(factor, bool) or not isinstance(factor, (int, np.integer)) or factor < 1:
-        raise DepthBinningError(f"factor must be a positive int (pixels), got {factor!r}")
+    f = _binning_factor(factor)
     if not 0.0 < min_valid_share <= 1.0:
         raise DepthBinningError(f"min_valid_share must lie in (0, 1], got {min_valid_share}")
     metres = as_depth_metres(depth, depth_scale=depth_scale)
-    f = int(factor)
     rows, cols = metres.shape[0] // f, metres.shape[1] // f
     if min(rows, cols) < _MIN_SIDE_PX:
         raise DepthBinningError(f"binning {metres.shape} by {f} leaves {rows} x {cols} px: both sides must be >= {_MIN_SIDE_PX} px")
-    blocks = metres[: rows * f, : cols * f].reshape(rows, f, cols, f)
-    valid = np.isfinite(blocks)
+    block = blocks(metres, f)
+    valid = np.isfinite(block)
     count = valid.sum(axis=(1, 3))
-    total = np.where(valid, blocks, np.float32(0.0)).sum(axis=(1, 3), dtype=np.float64)
+    total = np.where(valid, block, np.float32(0.0)).sum(axis=(1, 3), dtype=np.float64)
     binned = np.full((rows, cols), np.nan, np.float32)
     enough = count >= min_valid_share * f * f
     binned[enough] = (total[enough] / count[enough]).astype(np.float32)
@@ -308,11 +306,14 @@ def bin_mask(mask: np.ndarray, factor: int, /, *, shape: tuple[int, int] | None 
     if arr.ndim != 2 or (shape is not None and arr.shape != tuple(shape)):
         raise GarmentMaskError(f"the garment mask has shape {arr.shape}, the depth image {tuple(shape or ())}: they must match")
     garment = _as_mask(arr, "the garment mask")
+    return blocks(garment, _binning_factor(factor)).mean(axis=(1, 3)) >= 0.5
+
+
+def _binning_factor(factor) -> int:
+    """``factor`` as a block side for :func:`bin_depth` and :func:`bin_mask`: a positive int."""
     if isinstance(factor, bool) or not isinstance(factor, (int, np.integer)) or factor < 1:
         raise DepthBinningError(f"factor must be a positive int (pixels), got {factor!r}")
-    f = int(factor)
-    rows, cols = garment.shape[0] // f, garment.shape[1] // f
-    return garment[: rows * f, : cols * f].reshape(rows, f, cols, f).mean(axis=(1, 3)) >= 0.5
+    return int(factor)
 
 
 def _metres_and_median(depth: np.ndarray, depth_scale: float) -> tuple[np.ndarray, np.ndarray, float]:
@@ -477,15 +478,16 @@ def fit_table_plane(
     # lies below the plane by more than t where c·plane > 1/(z - t) or the plane passes
     # behind the camera there (c·plane < 0)
     inverse = c_s @ planes.T  # (n, K) inverse depths of the planes at the scored points
-    with np.errstate(divide="ignore"):
-        far_end = np.where(z_s > t, 1.0 / np.maximum(z_s - t, 0.0), np.inf)[:, None]
+
+    def below_by(d: float) -> np.ndarray:  # (n, 1): the plane's inverse depth above which a point lies d under it
+        with np.errstate(divide="ignore"):
+            return np.where(z_s > d, 1.0 / np.maximum(z_s - d, 0.0), np.inf)[:, None]
+
+    far_end = below_by(t)
     near_end = (1.0 / (z_s + t))[:, None]
     inliers = np.count_nonzero((inverse > near_end) & (inverse < far_end), axis=0)
     # ... but a point more than ``off_table_m`` below is past the table's edge, not under it
-    off = params.off_table_m
-    with np.errstate(divide="ignore"):
-        off_end = np.where(z_s > off, 1.0 / np.maximum(z_s - off, 0.0), np.inf)[:, None]
-    below = np.count_nonzero(((inverse > far_end) & (inverse < off_end)) | (inverse < 0.0), axis=0)
+    below = np.count_nonzero(((inverse > far_end) & (inverse < below_by(params.off_table_m))) | (inverse < 0.0), axis=0)
     best = planes[np.argmax(inliers - params.ransac_below_penalty * below)]
 
     sigma = t / 2

@@ -13,6 +13,7 @@ import numpy as np
 
 from .depth import prepare_depth
 from .errors import FoldsenseError, SeedRangeError
+from .raster import unbinned_points
 from .synth import SceneConfig, make_scene
 
 __all__ = [
@@ -287,7 +288,7 @@ def score_scene(scene, analysis) -> SceneOutcome:
     f = int(getattr(analysis, "bin_factor", 1))
     cand = analysis.axis_set.candidates if analysis.axis_set is not None else None
     if cand is not None and len(cand):
-        c_truth = axis_truth((np.asarray(cand.segment, float) + 0.5) * f - 0.5, scene.axes, tol)
+        c_truth = axis_truth(unbinned_points(cand.segment, f), scene.axes, tol)
         c_pred = analysis.axis_set.probability > 0.5
     else:
         c_truth = c_pred = np.zeros(0, bool)

@@ -10,6 +10,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from .raster import unbinned
 from .types import Label
 
 __all__ = [
@@ -104,10 +105,7 @@ def analysis_overlay(analysis) -> np.ndarray:
     top = float(np.nanpercentile(garment, 98)) if garment.size else 0.01
     base = height_colours(frame.height, max(0.005, 1.2 * top))
     if analysis.bin_factor > 1:  # the stages ran on a binned frame: the picture on the input's grid
-        f = analysis.bin_factor
-        big = np.repeat(np.repeat(base, f, axis=0), f, axis=1)
-        base = np.zeros(analysis.garment_mask.shape + base.shape[2:], base.dtype)
-        base[: big.shape[0], : big.shape[1]] = big[: base.shape[0], : base.shape[1]]
+        base = unbinned(base, analysis.bin_factor, analysis.garment_mask.shape)
     caption = f"{len(analysis.axes)} axis(es), method {analysis.method}, {analysis.timings_ms.get('total', 0):.0f} ms"
     return side_by_side(base, draw_analysis(base, analysis),
                         captions=("height above the table", caption))

@@ -5,8 +5,8 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-__all__ = ["column_nanmedian", "column_trimmed_mean", "fill_holes", "grown_box", "median", "pixel_index", "square_of_disk", "thinned",
-           "thinned_at"]
+__all__ = ["blocks", "column_nanmedian", "column_trimmed_mean", "fill_holes", "grown_box", "median", "pixel_index", "square_of_disk",
+           "thinned", "thinned_at", "unbinned", "unbinned_points"]
 
 
 def fill_holes(mask: np.ndarray) -> np.ndarray:
@@ -108,3 +108,26 @@ def column_trimmed_mean(values: np.ndarray, trim: float = 0.2) -> np.ndarray:
     total = np.where(inside, ordered, 0.0).sum(axis=1)
     with np.errstate(invalid="ignore", divide="ignore"):
         return np.where(kept > 0, total / kept, np.nan)
+
+
+def blocks(image: np.ndarray, factor: int) -> np.ndarray:
+    """The whole ``factor`` × ``factor`` blocks of ``image`` as a (rows, factor, cols, factor, …)
+    view; rows and columns past the last whole block are left out."""
+    rows, cols = image.shape[0] // factor, image.shape[1] // factor
+    return image[: rows * factor, : cols * factor].reshape(rows, factor, cols, factor, *image.shape[2:])
+
+
+def unbinned(image: np.ndarray, factor: int, shape: tuple[int, int]) -> np.ndarray:
+    """An image on a grid binned by ``factor`` back on the full grid of ``shape`` (H, W): each
+    pixel repeated over its block, the rows and columns binning dropped zero (and any beyond
+    ``shape`` cut)."""
+    big = np.repeat(np.repeat(image, factor, axis=0), factor, axis=1)
+    out = np.zeros(tuple(shape) + image.shape[2:], image.dtype)
+    rows, cols = min(big.shape[0], out.shape[0]), min(big.shape[1], out.shape[1])
+    out[:rows, :cols] = big[:rows, :cols]
+    return out
+
+
+def unbinned_points(points, factor: int) -> np.ndarray:
+    """Pixel coordinates on a grid binned by ``factor`` on the full grid: (p + 0.5)·factor − 0.5."""
+    return (np.asarray(points, float) + 0.5) * factor - 0.5

@@ -596,3 +596,17 @@ def test_a_mask_is_binned_by_the_majority_of_each_block():
         fs.bin_mask(mask.astype(float), 2)
     with pytest.raises(fs.DepthBinningError, match="factor"):
         fs.bin_mask(mask, 0)
+
+
+def test_an_image_on_a_binned_grid_goes_back_onto_the_full_grid():
+    from foldsense.raster import blocks, unbinned, unbinned_points
+
+    small = np.arange(6, dtype=np.uint8).reshape(2, 3)
+    # a 5 x 7 frame binned by 2 is 2 x 3: the last row and column were dropped and come back zero
+    big = unbinned(small, 2, (5, 7))
+    assert big.shape == (5, 7) and big[4].sum() == 0 and big[:, 6].sum() == 0
+    np.testing.assert_array_equal(blocks(big, 2)[:, 0, :, 0], small)
+    # three channels, and a full grid smaller than the repeat: cut
+    rgb = unbinned(np.ones((2, 3, 3), np.uint8), 2, (3, 5))
+    assert rgb.shape == (3, 5, 3) and rgb.all()
+    np.testing.assert_allclose(unbinned_points([[0.0, 0.0], [1.0, 2.0]], 2), [[0.5, 0.5], [2.5, 4.5]])
