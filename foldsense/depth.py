@@ -129,6 +129,24 @@ class DepthParams:
         119, none worse by more than 0.05; it runs on 10 / 27 % of those frames and is kept on 9 /
         25. In a replica of the stage (without the border retry; the first reading 135 / 109),
         always taking the lower thresholds instead gave 136 / 119 with 7 / 1 frames worse.
+    grow_passes, grow_min_px, grow_min_fraction, grow_noise_drop : int, int, float, float
+        The third reading: the garment grown on the flattened map. Where the table's warp took in
+        thin cloth the masks missed (its fit leans on the single layer, which then stands half
+        as high and under the thresholds), the mask found with the ``retry_*`` thresholds on the
+        flattened map reaches past the mask; the bands and warp are then taken out around both,
+        and again, up to ``grow_passes`` times while the mask grows by at least ``grow_min_px``
+        and ``grow_min_fraction`` of itself, the table's noise does not rise (by 0.2 %) and the
+        mask stays clear of the border (``max_border_contact``). The reading with the quietest
+        table is kept if that noise is ``grow_noise_drop`` below the reading's before. Chosen on
+        training seeds (mask IoU with the true garment; one fold 416,000–416,149 and
+        440,000–440,149, unfolded 425,000–425,149, two folds 411,000–411,149): IoU ≥ 0.8 in
+        143 / 145 / 127 / 147 → 145 / 145 / 129 / 147 masks, six readings rescued from IoU
+        0.04–0.40 to 0.73–0.97 (all on 1.8–2.1 mm cloth; their tables 7–18 % quieter), none worse
+        by 0.02. Without the border check two table blobs by the border were taken (IoU 0.97 →
+        0.70 and 0.74 → 0.61); with every growth kept instead of the quietest, four masks were
+        worse. At a 2.5 % drop one more synthetic mask gained (0.90 → 0.93), but the real pants
+        frame (``cloD00023.png``) grew by 38 % into the table between its legs, 6 % of the mask
+        outside the hand-drawn hull (its table 4.7 % quieter).
     warp_refit_fraction : float
         The table's warp is fitted again around the garment found on the flattened map where
         that garment (grown by 4 px) covers more than this fraction of the table pixels the
@@ -172,6 +190,10 @@ class DepthParams:
     retry_k_high: float = 2.0
     retry_k_low: float = 1.0
     retry_area_ratio: float = 2.0
+    grow_passes: int = 4
+    grow_min_px: int = 500
+    grow_min_fraction: float = 0.03
+    grow_noise_drop: float = 0.05
     warp_refit_fraction: float = 0.01
     edge_fraction: float = 0.5
     min_high_m: float = 0.002
@@ -829,6 +851,31 @@ def _segment_off_the_border(height: np.ndarray, valid: np.ndarray, mask: np.ndar
     return None
 
 
+def _grown_reading(height: np.ndarray, valid: np.ndarray, flat: np.ndarray, mask: np.ndarray, noise: float,
+                   median_depth: float, params: DepthParams) -> tuple[np.ndarray, np.ndarray, float] | None:
+    """The third reading of a frame (``DepthParams.grow_*``): (flattened height, mask, noise)
+    from masks grown on the flattened map, or None where no growth leaves a table quieter by
+    ``params.grow_noise_drop``. ``height`` is the map before the band and warp removal, ``flat``,
+    ``mask`` and ``noise`` the reading so far."""
+    relaxed = replace(params, k_high=params.retry_k_high, k_low=params.retry_k_low)
+    start, best = noise, None
+    for _ in range(params.grow_passes):
+        least = max(params.grow_min_px, params.grow_min_fraction * np.count_nonzero(mask))
+        candidate = _segment_coarse(flat, valid, relaxed)
+        if np.count_nonzero(candidate & ~mask) < least:
+            break
+        flat_b, mask_b, noise_b = _remove_relief(height, valid, candidate | mask, median_depth, params, False)
+        contact, outline_length = _border_contact(mask_b, valid)
+        if contact > params.max_border_contact * outline_length:
+            break  # table relief by the border, not cloth
+        if noise_b < (best[2] if best is not None else noise):
+            best = (flat_b, mask_b, noise_b)
+        if np.count_nonzero(mask_b & ~mask) < least or noise_b > 1.002 * noise:
+            break
+        flat, mask, noise = flat_b, mask_b, noise_b
+    return best if best is not None and best[2] <= (1.0 - params.grow_noise_drop) * start else None
+
+
 def _table_noise(height: np.ndarray, valid: np.ndarray, mask: np.ndarray) -> float:
     """Robust sigma of the height (metres) on the table more than 3 px from the garment."""
     grown = cv2.dilate(mask.astype(np.uint8), np.ones((7, 7), np.uint8)).astype(bool)
@@ -1006,7 +1053,7 @@ def prepare_depth(
         valid = valid & ~off_table
         height[off_table] = np.nan
 
-    second = False
+    second = third = False
     if given is not None:
         height, mask, noise = _remove_relief(height, valid, given, median_depth, params, True)
     else:
@@ -1021,6 +1068,10 @@ def prepare_depth(
             flat_b, mask_b, noise_b = _remove_relief(height, valid, relaxed, median_depth, params, False)
             if noise_b < noise:
                 flat, mask, noise, second = flat_b, mask_b, noise_b, True
+        grown = _grown_reading(height, valid, flat, mask, noise, median_depth, params)
+        if grown is not None:
+            flat, mask, noise = grown
+            third = True
         height = flat
 
     area = int(np.count_nonzero(mask))
@@ -1058,4 +1109,5 @@ def prepare_depth(
         garment_mask=readonly(mask),
         intrinsics=intrinsics,
         second_reading=second,
+        grown_reading=third,
     )

@@ -179,6 +179,10 @@ class DepthFrame:
         The mask and heights are the depth stage's second reading of the frame, from the lower
         first-mask thresholds (:class:`~foldsense.depth.DepthParams`' ``retry_*``), which left
         the flatter table.
+    grown_reading : bool
+        The mask was grown on the flattened map and the table's bands and warp taken out again
+        around it (the third reading, :class:`~foldsense.depth.DepthParams`' ``grow_*``): thin
+        cloth the earlier masks missed, which the warp had taken in.
     """
 
     depth: np.ndarray
@@ -189,6 +193,7 @@ class DepthFrame:
     garment_mask: np.ndarray
     intrinsics: Intrinsics = KINECT
     second_reading: bool = False
+    grown_reading: bool = False
 
     @property
     def shape(self) -> tuple[int, int]:

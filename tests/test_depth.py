@@ -141,9 +141,41 @@ def test_thin_garment_filling_a_warped_table_is_found_by_the_second_reading():
     truth = scene.garment_mask
     assert (frame.garment_mask & truth).sum() / (frame.garment_mask | truth).sum() > 0.9
     assert frame.second_reading
-    alone = fs.prepare_depth(scene.depth, params=fs.DepthParams(retry_area_ratio=np.inf))
+    alone = fs.prepare_depth(scene.depth, params=fs.DepthParams(retry_area_ratio=np.inf, grow_passes=0))
     assert not alone.second_reading
     assert (alone.garment_mask & truth).sum() / (alone.garment_mask | truth).sum() < 0.2  # the first reading alone
+    # the third reading, grown from the first on the flattened map, finds the towel as well
+    grown = fs.prepare_depth(scene.depth, params=fs.DepthParams(retry_area_ratio=np.inf))
+    assert grown.grown_reading and (grown.garment_mask & truth).sum() / (grown.garment_mask | truth).sum() > 0.9
+
+
+def test_thin_single_layer_the_warp_took_in_is_found_by_the_grown_reading():
+    # training seed: 2.1 mm cloth folded once; both first masks held only the double layer, the
+    # warp fit leaned on the single layer (1.1 mm high after it against 2.1 mm), and the mask
+    # stopped at the flap's rim (IoU 0.40); grown on the flattened map, the table is quieter
+    scene = make_scene(416_130, n_folds=1)
+    truth = scene.garment_mask
+
+    def iou(frame):
+        return (frame.garment_mask & truth).sum() / (frame.garment_mask | truth).sum()
+
+    frame = fs.prepare_depth(scene.depth)
+    alone = fs.prepare_depth(scene.depth, params=fs.DepthParams(grow_passes=0))
+    assert frame.grown_reading and not alone.grown_reading
+    assert iou(frame) > 0.9 and iou(alone) < 0.5
+    assert frame.noise_sigma < 0.975 * alone.noise_sigma
+    single = truth & ~scene.layers[0] & ~cv2.dilate(scene.layers[0].astype(np.uint8), np.ones((9, 9), np.uint8)).astype(bool)
+    assert np.nanmedian(frame.height[single]) > 0.75 * scene.thickness_m > np.nanmedian(alone.height[single])
+
+
+def test_the_grown_reading_keeps_clear_of_table_relief_by_the_border():
+    # training seed: the mask grown on the flattened map took a table blob reaching the image's
+    # border through a neck (IoU 0.97 -> 0.70, with a quieter table); the border check stops it
+    scene = make_scene(411_011, n_folds=2)
+    frame = fs.prepare_depth(scene.depth)
+    truth = scene.garment_mask
+    assert not frame.grown_reading
+    assert (frame.garment_mask & truth).sum() / (frame.garment_mask | truth).sum() > 0.95
 
 
 def test_the_warp_is_fitted_again_where_the_garment_reaches_the_first_fits_table():
