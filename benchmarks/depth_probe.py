@@ -10,7 +10,8 @@ seed (seed % 3, as the axis SVM's and edge classifier's training sets do); a num
 three quarters as high above the table after the stage as above the fitted plane alone (the
 medians over the true garment and the table more than 7 px from it), with the mask's IoU; last, how
 many masks reach IoU 0.8 with the truth and in how many frames the second reading (lower first-mask
-thresholds, ``DepthParams.retry_*``) was kept.
+thresholds, ``DepthParams.retry_*``) and the third (the mask grown on the flattened map,
+``DepthParams.grow_*``) were kept.
 """
 
 from __future__ import annotations
@@ -37,7 +38,7 @@ def main() -> None:
     if args.first_seed + args.n > EVAL_SEEDS.start and args.first_seed < EVAL_SEEDS.stop:
         parser.error("use training seeds: the evaluation seeds are never probed")
     outcome: Counter = Counter()
-    lost, ratios, second, good = 0, [], 0, 0
+    lost, ratios, second, grown, good = 0, [], 0, 0, 0
     for seed in range(args.first_seed, args.first_seed + args.n):
         folds = seed % 3 if args.folds == "cycle" else int(args.folds)
         scene = make_scene(seed, n_folds=folds, margin_px=args.margin)
@@ -54,6 +55,7 @@ def main() -> None:
             continue
         outcome["analysed"] += 1
         second += frame.second_reading
+        grown += frame.grown_reading
         step = np.nanmedian(frame.height[truth]) - np.nanmedian(frame.height[table])
         ratios.append(step / step_plane)
         mask = frame.garment_mask
@@ -66,7 +68,7 @@ def main() -> None:
     print(f"seeds {args.first_seed}-{args.first_seed + args.n - 1}, folds {args.folds}, margin {args.margin:g} px: "
           + ", ".join(f"{k} {v}" for k, v in outcome.most_common())
           + f"; height kept below 3/4 in {lost}; median kept {np.median(ratios):.3f}; mask IoU >= 0.8 in {good}; "
-          f"the second reading kept in {second}")
+          f"the second reading kept in {second}, the third in {grown}")
 
 
 if __name__ == "__main__":
