@@ -133,20 +133,23 @@ class DepthParams:
         The third reading: the garment grown on the flattened map. Where the table's warp took in
         thin cloth the masks missed (its fit leans on the single layer, which then stands half
         as high and under the thresholds), the mask found with the ``retry_*`` thresholds on the
-        flattened map reaches past the mask; the bands and warp are then taken out around both,
-        and again, up to ``grow_passes`` times while the mask grows by at least ``grow_min_px``
-        and ``grow_min_fraction`` of itself, the table's noise does not rise (by 0.2 %) and the
-        mask stays clear of the border (``max_border_contact``). The reading with the quietest
-        table is kept if that noise is ``grow_noise_drop`` below the reading's before. Chosen on
-        training seeds (mask IoU with the true garment; one fold 416,000–416,149 and
-        440,000–440,149, unfolded 425,000–425,149, two folds 411,000–411,149): IoU ≥ 0.8 in
-        143 / 145 / 127 / 147 → 145 / 145 / 129 / 147 masks, six readings rescued from IoU
-        0.04–0.40 to 0.73–0.97 (all on 1.8–2.1 mm cloth; their tables 7–18 % quieter), none worse
-        by 0.02. Without the border check two table blobs by the border were taken (IoU 0.97 →
-        0.70 and 0.74 → 0.61); with every growth kept instead of the quietest, four masks were
-        worse. At a 2.5 % drop one more synthetic mask gained (0.90 → 0.93), but the real pants
-        frame (``cloD00023.png``) grew by 38 % into the table between its legs, 6 % of the mask
-        outside the hand-drawn hull (its table 4.7 % quieter).
+        flattened map reaches past the mask (by ``grow_min_px`` and ``grow_min_fraction`` of it,
+        beyond the smoothing's reach). The warp left around both is then taken out by one more
+        quadratic fit and the mask found again, up to ``grow_passes`` times while it grows by as
+        much, the table's noise does not rise (by 1 %) and the mask stays clear of the border
+        (``max_border_contact``); the growth that left the quietest table is read in full (bands,
+        warp and mask) and kept if that table is ``grow_noise_drop`` quieter than the reading's
+        before. Chosen on training seeds (mask IoU with the true garment; one fold
+        416,000–416,149 and 440,000–440,149, unfolded 425,000–425,149, two folds
+        411,000–411,149): IoU ≥ 0.8 in 143 / 145 / 127 / 147 → 145 / 145 / 130 / 147 masks; the
+        third reading was kept on five frames of the 600, each a rescue (IoU 0.05–0.40 → 0.83–0.97,
+        1.8–2.4 mm cloth, tables 7–25 % quieter), and changed no other; +1.7 ms a frame in the
+        median (the gate's quarter-resolution mask). Without the border check two table blobs by the border were taken (IoU
+        0.97 → 0.70 and 0.74 → 0.61); growing with every pass kept instead of the quietest, four
+        masks were worse. At a 2.5 % drop one more synthetic mask gained (0.90 → 0.93), but the
+        real pants frame (``cloD00023.png``, its table 4.7–5.2 % quieter) grew by 38 % into the
+        table between its legs, 6 % of the mask outside the hand-drawn hull: the 6 % drop keeps
+        it out.
     warp_refit_fraction : float
         The table's warp is fitted again around the garment found on the flattened map where
         that garment (grown by 4 px) covers more than this fraction of the table pixels the
@@ -193,7 +196,7 @@ class DepthParams:
     grow_passes: int = 4
     grow_min_px: int = 500
     grow_min_fraction: float = 0.03
-    grow_noise_drop: float = 0.05
+    grow_noise_drop: float = 0.06
     warp_refit_fraction: float = 0.01
     edge_fraction: float = 0.5
     min_high_m: float = 0.002
@@ -767,28 +770,29 @@ def _segment(height: np.ndarray, valid: np.ndarray, params: DepthParams, smooth:
 
 
 def _segment_coarse(height: np.ndarray, valid: np.ndarray, params: DepthParams,
-                    relaxed: DepthParams | None = None) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
-    """:func:`_segment` at half resolution, the mask brought back to full size.
+                    relaxed: DepthParams | None = None, factor: int = 2) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
+    """:func:`_segment` at 1 / ``factor`` of the resolution, the mask brought back to full size.
 
     For the intermediate masks that only mark where the table is (for the band and warp fits,
-    which dilate them by several pixels anyway): four times fewer pixels to smooth and label.
-    With ``relaxed`` (other thresholds), also the mask those give on the same smoothed map:
+    which dilate them by several pixels anyway): ``factor``² times fewer pixels to smooth and
+    label. With ``relaxed`` (other thresholds), also the mask those give on the same smoothed map:
     (mask, relaxed mask).
     """
     h, w = height.shape
-    h2, w2 = h // 2, w // 2
-    filled = np.where(valid, height, 0.0).astype(np.float32)[: 2 * h2, : 2 * w2]
-    count = cv2.resize(valid[: 2 * h2, : 2 * w2].astype(np.float32), (w2, h2), interpolation=cv2.INTER_AREA)
+    f = int(factor)
+    h2, w2 = h // f, w // f
+    filled = np.where(valid, height, 0.0).astype(np.float32)[: f * h2, : f * w2]
+    count = cv2.resize(valid[: f * h2, : f * w2].astype(np.float32), (w2, h2), interpolation=cv2.INTER_AREA)
     total = cv2.resize(filled, (w2, h2), interpolation=cv2.INTER_AREA)
     with np.errstate(invalid="ignore", divide="ignore"):
         small = np.where(count > 0, total / count, np.nan)
 
     def full_size(mask: np.ndarray) -> np.ndarray:
         full = np.zeros((h, w), bool)
-        full[: 2 * h2, : 2 * w2] = cv2.resize(mask.astype(np.uint8), (2 * w2, 2 * h2), interpolation=cv2.INTER_NEAREST) > 0
+        full[: f * h2, : f * w2] = cv2.resize(mask.astype(np.uint8), (f * w2, f * h2), interpolation=cv2.INTER_NEAREST) > 0
         return full & valid
 
-    half = replace(params, smoothing_sigma_px=params.smoothing_sigma_px / 2, rim_sigma_px=params.rim_sigma_px / 2)
+    half = replace(params, smoothing_sigma_px=params.smoothing_sigma_px / f, rim_sigma_px=params.rim_sigma_px / f)
     smooth = _smooth(small, half.smoothing_sigma_px)
     sigma = _lower_sigma(smooth, np.isfinite(smooth))
     mask = full_size(_segment(small, count > 0, half, smooth=smooth, sigma=sigma))
@@ -856,24 +860,41 @@ def _grown_reading(height: np.ndarray, valid: np.ndarray, flat: np.ndarray, mask
     """The third reading of a frame (``DepthParams.grow_*``): (flattened height, mask, noise)
     from masks grown on the flattened map, or None where no growth leaves a table quieter by
     ``params.grow_noise_drop``. ``height`` is the map before the band and warp removal, ``flat``,
-    ``mask`` and ``noise`` the reading so far."""
+    ``mask`` and ``noise`` the reading so far.
+
+    The growth is tried cheaply: the warp left in ``flat`` around the grown mask is taken out by
+    one more quadratic fit and the mask found again at half resolution; only the growth kept is
+    then read in full (bands, warp and mask from ``height``), and kept if its table is quieter.
+    """
     relaxed = replace(params, k_high=params.retry_k_high, k_low=params.retry_k_low)
+    # the lower thresholds' mask swells past the rim by about the smoothing's reach on every frame
+    rim = square_of_disk(int(np.ceil(2 * params.smoothing_sigma_px)))
+    grow = np.ones((9, 9), np.uint8)
     start, best = noise, None
     for _ in range(params.grow_passes):
         least = max(params.grow_min_px, params.grow_min_fraction * np.count_nonzero(mask))
-        candidate = _segment_coarse(flat, valid, relaxed)
-        if np.count_nonzero(candidate & ~mask) < least:
+        candidate = _segment_coarse(flat, valid, relaxed, factor=4)  # a seed for the table's exclusion only
+        if np.count_nonzero(candidate & ~cv2.dilate(mask.astype(np.uint8), rim).astype(bool)) < least:
             break
-        flat_b, mask_b, noise_b = _remove_relief(height, valid, candidate | mask, median_depth, params, False)
+        seed = candidate | mask
+        flat_b = flat - _quadratic_surface(flat, valid & ~cv2.dilate(seed.astype(np.uint8), grow).astype(bool))
+        mask_b = _segment_coarse(flat_b, valid, params)
+        noise_b = _table_noise(flat_b, valid, mask_b)
         contact, outline_length = _border_contact(mask_b, valid)
         if contact > params.max_border_contact * outline_length:
             break  # table relief by the border, not cloth
-        if noise_b < (best[2] if best is not None else noise):
-            best = (flat_b, mask_b, noise_b)
-        if np.count_nonzero(mask_b & ~mask) < least or noise_b > 1.002 * noise:
+        if noise_b < (best[1] if best is not None else noise):
+            best = (seed, noise_b)
+        if np.count_nonzero(mask_b & ~mask) < least or noise_b > 1.01 * noise:
             break
         flat, mask, noise = flat_b, mask_b, noise_b
-    return best if best is not None and best[2] <= (1.0 - params.grow_noise_drop) * start else None
+    if best is None or best[1] > (1.0 - 0.5 * params.grow_noise_drop) * start:
+        return None
+    flat_b, mask_b, noise_b = _remove_relief(height, valid, best[0], median_depth, params, False)
+    contact, outline_length = _border_contact(mask_b, valid)
+    if noise_b > (1.0 - params.grow_noise_drop) * start or contact > params.max_border_contact * outline_length:
+        return None
+    return flat_b, mask_b, noise_b
 
 
 def _table_noise(height: np.ndarray, valid: np.ndarray, mask: np.ndarray) -> float:
