@@ -20,8 +20,8 @@ from .edges import EdgeParams, Edges, detect_edges
 from .errors import DepthBinningError, MethodError
 from .graph import GraphResult, infer_labels
 from .junctions import JunctionParams, Junctions, find_junctions
-from .layers import (chain_flap, double_layer_flap, edge_labels, edges_along, lower_layer, mask_polygon, nearer_to_axis,
-                     reconcile_flap, snap_to_steps)
+from .layers import (chain_flap, double_layer_flap, edge_labels, edges_along, flap_table_parts, lower_layer, mask_polygon,
+                     nearer_to_axis, reconcile_flap, snap_to_steps)
 from .raster import unbinned, unbinned_points
 from .search import SearchParams, layer_affinity, search_upper_layer
 from .threads import with_single_threaded_blas
@@ -59,7 +59,8 @@ class Analysis:
         their posterior; for "dfs", the upper mask as 0/1.
     polygons : list of (V, 2) float
         Each flap's polygon (pixels): the axis and its chain of edges, or the outline of the
-        flap's mask where the height map shaped it ("height" and "+height" in ``flap_sources``);
+        flap's mask where the height map shaped it ("height", "+height" and "+table" in
+        ``flap_sources``);
         empty where there is none.
     edges : (N, 2, 2) float
         The oriented edge segments (higher side on the left of p → q).
@@ -88,7 +89,10 @@ class Analysis:
         closed it: the double layer attached to the axis in the height map,
         :func:`foldsense.layers.double_layer_flap`; for "dfs" the edges along its rim are then
         labelled upper), or "none"; "+height" after a chain's source where the chain's flap
-        disagreed with that double layer and was cut to it (:func:`foldsense.layers.reconcile_flap`).
+        disagreed with that double layer and was cut to it (:func:`foldsense.layers.reconcile_flap`);
+        "+table" where single-layer parts were given to the flap as lying on the table past the
+        lower layer (one axis only, :func:`foldsense.layers.flap_table_parts`; the edges' labels
+        stay the search's or the graph's).
     bin_factor : int
         1, or the side of the blocks a frame wider than ``working_width_px`` was binned by before
         the stages (:func:`foldsense.depth.bin_depth`). Every field above ``junctions`` is on the
@@ -301,6 +305,16 @@ def analyze(
                 marginals[along] = np.eye(len(LABEL_NAMES))[int(Label.UPPER)]
         polygons.append(polygon)
         layers.append(readonly(layer))
+    if len(layers) == 1 and layers[0].any():
+        # the height map reads a flap's double layer; where one flap reaches past the lower layer
+        # onto the table, the symmetry of the garment it unfolds into says so (with two, the other
+        # flap's cloth would count as single layer)
+        on_table = flap_table_parts(frame.garment_mask, layers[0], axis_segments[0], table=frame.table,
+                                    intrinsics=frame.intrinsics)
+        if on_table.any():
+            layers[0] = readonly(layers[0] | on_table)
+            polygons[0] = mask_polygon(layers[0])
+            flap_sources[0] += "+table"
     upper_mask = np.zeros(frame.shape, bool)
     for layer in layers:
         upper_mask |= layer

@@ -16,12 +16,15 @@ from foldsense.layers import (
     edge_labels,
     edges_along,
     flap_polygon,
+    flap_table_parts,
     lower_layer,
     mask_polygon,
+    mirror_symmetry,
     nearer_to_axis,
     polygon_mask,
     reconcile_flap,
     snap_to_steps,
+    unfolded_garment,
 )
 from foldsense.search import SearchParams, chain_score, layer_affinity, search_upper_layer
 from foldsense.types import Label
@@ -295,3 +298,107 @@ def test_a_double_layer_is_split_between_two_axes_by_nearness():
     claim[20:81, 150:191] = True  # the right axis's double layer holds only its own end
     kept = nearer_to_axis(mask, [left, right], 0, [mask, claim])
     assert np.array_equal(kept, mask & ~claim)
+
+
+def _folded(outline, a, b, shape=(360, 480)):
+    """A flat garment ``outline`` (pixels) folded along the line a → b, its smaller side turned over:
+    (garment mask, double layer, flap, lower layer) as the camera sees them from straight above."""
+    import cv2
+    from shapely.affinity import affine_transform
+    from shapely.geometry import LineString, Polygon
+    from shapely.ops import split
+
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    d = (b - a) / np.linalg.norm(b - a)
+    stay, moved = sorted(split(Polygon(outline), LineString([a - 1000 * d, a + 1000 * d])).geoms, key=lambda g: -g.area)
+    r = np.array([[d[0] ** 2 - d[1] ** 2, 2 * d[0] * d[1]], [2 * d[0] * d[1], d[1] ** 2 - d[0] ** 2]])
+    t = a - r @ a
+    turned = affine_transform(moved, [r[0, 0], r[0, 1], r[1, 0], r[1, 1], t[0], t[1]])
+
+    def raster(g):
+        m = np.zeros(shape, np.uint8)
+        cv2.fillPoly(m, [np.round(np.asarray(g.exterior.coords)).astype(np.int32)], 1)
+        return m.astype(bool)
+
+    lower, flap = raster(stay), raster(turned)
+    return lower | flap, lower & flap, flap, lower
+
+
+def _iou(a, b):
+    return (a & b).sum() / (a | b).sum()
+
+
+def test_mirror_symmetry_of_symmetric_and_lopsided_regions():
+    rect = np.zeros((200, 300), bool)
+    rect[50:150, 40:260] = True
+    assert mirror_symmetry(rect) > 0.99
+    ell = rect.copy()
+    ell[50:110, 120:260] = False  # an L: symmetric about no axis
+    assert mirror_symmetry(ell) < 0.75
+    assert mirror_symmetry(np.zeros((10, 10), bool)) == 0.0
+
+
+def test_the_unfolded_garment_is_the_lower_layer_and_the_flap_turned_back():
+    towel = [(60, 80), (400, 80), (400, 260), (60, 260)]
+    garment, double, flap, lower = _folded(towel, (300, 60), (330, 300))
+    unfolded = unfolded_garment(lower, flap, np.array([[300.0, 60.0], [330.0, 300.0]]))
+    assert abs(int(unfolded.sum()) - 340 * 180) < 0.02 * 340 * 180  # the towel's area
+    assert mirror_symmetry(unfolded) > 0.97
+
+
+def test_a_flap_reaching_onto_the_table_gets_its_part_there():
+    # a towel folded along an oblique line: 13 % of the flap lies past the lower layer on the
+    # table, one layer high like the lower layer's bare part; read as the double layer, the flap
+    # misses it, and the towel unfolds lopsided until that part is the flap's
+    towel = [(60, 80), (400, 80), (400, 260), (60, 260)]
+    axis = np.array([[250.0, 60.0], [330.0, 300.0]])
+    garment, double, flap, _ = _folded(towel, *axis)
+    assert (flap & ~double).sum() > 0.1 * flap.sum()
+    parts = flap_table_parts(garment, double, axis)
+    assert _iou(double | parts, flap) > 0.98 and _iou(double, flap) < 0.9
+    # turning over the lower layer's bare part instead unfolds into the towel's mirror image, as
+    # symmetric; but then the flap would be most of the garment
+    assert not (parts & ~flap).any()
+
+
+def test_a_flap_lying_wholly_on_the_lower_layer_gets_nothing():
+    towel = [(60, 80), (400, 80), (400, 260), (60, 260)]
+    axis = np.array([[320.0, 60.0], [340.0, 300.0]])
+    garment, double, flap, _ = _folded(towel, *axis)
+    assert _iou(double, flap) > 0.97
+    assert not flap_table_parts(garment, double, axis).any()
+
+
+def test_flap_table_parts_on_the_table_plane_of_a_tilted_camera():
+    # the same fold seen by a camera tilted 10 degrees about the image's x axis: symmetry and the
+    # turning back are measured on the table plane, where the towel is a rectangle again
+    from foldsense.types import KINECT, TablePlane
+
+    towel = [(60, 80), (400, 80), (400, 260), (60, 260)]
+    axis = np.array([[250.0, 60.0], [330.0, 300.0]])
+    garment, double, flap, _ = _folded(towel, *axis)
+    tilt = np.deg2rad(10.0)
+    normal = np.array([0.0, np.sin(tilt), np.cos(tilt)])  # n·X = d, seen from 0.8 m
+    n_over_d = normal / 0.8
+    b = n_over_d[1] / KINECT.fy
+    a_ = n_over_d[0] / KINECT.fx
+    c = n_over_d[2] - a_ * KINECT.cx - b * KINECT.cy
+    table = TablePlane(a_, b, c)
+    assert table.tilt_deg() == pytest.approx(10.0, abs=0.01)
+    # the masks drawn above are the table plane's own picture: map them into the tilted camera
+    import cv2
+
+    from foldsense.layers import _table_grid
+
+    box = (slice(0, 360), slice(0, 480))
+    to_table, size = _table_grid(table, KINECT, box, 1)
+    to_image = np.linalg.inv(to_table)
+
+    def seen(mask):
+        return cv2.warpPerspective(mask.astype(np.float32), to_image, (480, 360)) > 0.5
+
+    # place the flat picture on the table grid (1 px a cell) and look at it through the camera
+    g, d, f = seen(garment), seen(double), seen(flap)
+    axis_seen = cv2.perspectiveTransform(axis.reshape(1, 2, 2), to_image)[0]
+    parts = flap_table_parts(g, d, axis_seen, table=table, intrinsics=KINECT)
+    assert _iou(d | parts, f) > 0.95 and _iou(d, f) < 0.9
