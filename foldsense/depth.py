@@ -144,12 +144,13 @@ class DepthParams:
         411,000–411,149): IoU ≥ 0.8 in 143 / 145 / 127 / 147 → 145 / 145 / 130 / 147 masks; the
         third reading was kept on five frames of the 600, each a rescue (IoU 0.05–0.40 → 0.83–0.97,
         1.8–2.4 mm cloth, tables 7–25 % quieter), and changed no other; +1.7 ms a frame in the
-        median (the gate's quarter-resolution mask). Without the border check two table blobs by the border were taken (IoU
-        0.97 → 0.70 and 0.74 → 0.61); growing with every pass kept instead of the quietest, four
-        masks were worse. At a 2.5 % drop one more synthetic mask gained (0.90 → 0.93), but the
-        real pants frame (``cloD00023.png``, its table 4.7–5.2 % quieter) grew by 38 % into the
-        table between its legs, 6 % of the mask outside the hand-drawn hull: the 6 % drop keeps
-        it out.
+        median (the gate's quarter-resolution mask; a full reading per pass cost +8 ms). In that
+        first form, without the border check two table blobs by the border were taken (IoU 0.97
+        → 0.70 and 0.74 → 0.61), and growing as long as the noise fell instead of keeping the
+        quietest made 4 / 6 masks worse on the first two sets. At a 2.5 % drop one more synthetic
+        mask gained (0.90 → 0.93), but the real pants frame (``cloD00023.png``, its table 4.7–5.2 %
+        quieter) grew by 38 % into the table between its legs, 6 % of the mask outside the
+        hand-drawn hull: the 6 % drop keeps it out.
     warp_refit_fraction : float
         The table's warp is fitted again around the garment found on the flattened map where
         that garment (grown by 4 px) covers more than this fraction of the table pixels the
@@ -792,14 +793,14 @@ def _segment_coarse(height: np.ndarray, valid: np.ndarray, params: DepthParams,
         full[: f * h2, : f * w2] = cv2.resize(mask.astype(np.uint8), (f * w2, f * h2), interpolation=cv2.INTER_NEAREST) > 0
         return full & valid
 
-    half = replace(params, smoothing_sigma_px=params.smoothing_sigma_px / f, rim_sigma_px=params.rim_sigma_px / f)
-    smooth = _smooth(small, half.smoothing_sigma_px)
+    coarse = replace(params, smoothing_sigma_px=params.smoothing_sigma_px / f, rim_sigma_px=params.rim_sigma_px / f)
+    smooth = _smooth(small, coarse.smoothing_sigma_px)
     sigma = _lower_sigma(smooth, np.isfinite(smooth))
-    mask = full_size(_segment(small, count > 0, half, smooth=smooth, sigma=sigma))
+    mask = full_size(_segment(small, count > 0, coarse, smooth=smooth, sigma=sigma))
     if relaxed is None:
         return mask
-    relaxed_half = replace(relaxed, smoothing_sigma_px=half.smoothing_sigma_px, rim_sigma_px=half.rim_sigma_px)
-    return mask, full_size(_segment(small, count > 0, relaxed_half, smooth=smooth, sigma=sigma))
+    relaxed_coarse = replace(relaxed, smoothing_sigma_px=coarse.smoothing_sigma_px, rim_sigma_px=coarse.rim_sigma_px)
+    return mask, full_size(_segment(small, count > 0, relaxed_coarse, smooth=smooth, sigma=sigma))
 
 
 def _table_tails(smooth: np.ndarray, valid: np.ndarray, mask: np.ndarray, params: DepthParams, qs: tuple):
@@ -888,6 +889,8 @@ def _grown_reading(height: np.ndarray, valid: np.ndarray, flat: np.ndarray, mask
         if np.count_nonzero(mask_b & ~mask) < least or noise_b > 1.01 * noise:
             break
         flat, mask, noise = flat_b, mask_b, noise_b
+    # the passes' noise is an estimate (no bands, a coarse mask): half the drop there lets the
+    # full reading decide
     if best is None or best[1] > (1.0 - 0.5 * params.grow_noise_drop) * start:
         return None
     flat_b, mask_b, noise_b = _remove_relief(height, valid, best[0], median_depth, params, False)

@@ -518,8 +518,8 @@ def unfolded_garment(lower: np.ndarray, flap: np.ndarray, axis_segment: np.ndarr
         On a canvas of its own holding both (the layers' box and its mirror image; not the image's
         frame), closed by a 5 px square where the two meet.
     """
-    garment = np.asarray(lower, bool)
-    box = grown_box(garment | flap, 2)
+    lower = np.asarray(lower, bool)
+    box = grown_box(lower | flap, 2)
     origin = np.array([box[1].start, box[0].start], float)
     m = _reflection(np.asarray(axis_segment, float) - origin)
     h, w = box[0].stop - box[0].start, box[1].stop - box[1].start
@@ -531,7 +531,7 @@ def unfolded_garment(lower: np.ndarray, flap: np.ndarray, axis_segment: np.ndarr
     m[:, 2] += shift
     turned = cv2.warpAffine(np.asarray(flap, np.uint8)[box], m, size, flags=cv2.INTER_NEAREST)
     canvas = turned.copy()
-    canvas[shift[1]:shift[1] + h, shift[0]:shift[0] + w] |= garment[box].astype(np.uint8)
+    canvas[shift[1]:shift[1] + h, shift[0]:shift[0] + w] |= lower[box].astype(np.uint8)
     closed = cv2.morphologyEx(canvas, cv2.MORPH_CLOSE, np.ones((5, 5), np.uint8))
     n, labels, stats, _ = cv2.connectedComponentsWithStats(closed, connectivity=8)
     if n <= 2:
@@ -599,9 +599,8 @@ def flap_table_parts(
     in the image at 1 / ``downsample`` of its resolution. Where a second reading unfolds within
     ``min_margin`` as symmetric (a shirt's two sleeves), the flap stands as read.
 
-    Chosen on the one-fold flaps of training seeds with a right axis (the graph's, models and
-    depth stage of the session before; right flaps of 416,000– / 440,000– / 450,000–, 150 scenes
-    each): 93 / 91 / 84 as read; in the image's frame 101 / 86 / 89 at a symmetry gain of 0.03,
+    Chosen on the one-fold flaps of training seeds with a right axis (the graph's, with the
+    eleventh session's models; right flaps of 416,000– / 440,000– / 450,000–, 150 scenes each): 93 / 91 / 84 as read; in the image's frame 101 / 86 / 89 at a symmetry gain of 0.03,
     99 / 90 / 85 at 0.08; on the table plane 100 / 87 / 85 at 0.03, 98 / 91 / 84 at 0.08 (without
     the flap-share bound a towel folded with a corner on the table was read as its mirror image);
     with the margin 97 / 91 / 84, where without it two of the twelve right flaps of the clean test
