@@ -472,12 +472,12 @@ def _reflection(axis_segment: np.ndarray) -> np.ndarray:
 
 
 def _solidity(mask: np.ndarray) -> float:
-    """Area over the convex hull's area (1 for a convex region; 0 if empty)."""
+    """The largest region's area over its convex hull's (1 for a convex region; 0 if empty)."""
     contours, _ = cv2.findContours(mask.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
     if not contours:
         return 0.0
-    hull = cv2.convexHull(np.concatenate(contours))
-    return float(np.count_nonzero(mask)) / max(float(cv2.contourArea(hull)), 1.0)
+    largest = max(contours, key=cv2.contourArea)
+    return float(cv2.contourArea(largest)) / max(float(cv2.contourArea(cv2.convexHull(largest))), 1.0)
 
 
 def mirror_symmetry(mask: np.ndarray) -> float:
@@ -532,11 +532,7 @@ def unfolded_garment(lower: np.ndarray, flap: np.ndarray, axis_segment: np.ndarr
     turned = cv2.warpAffine(np.asarray(flap, np.uint8)[box], m, size, flags=cv2.INTER_NEAREST)
     canvas = turned.copy()
     canvas[shift[1]:shift[1] + h, shift[0]:shift[0] + w] |= lower[box].astype(np.uint8)
-    closed = cv2.morphologyEx(canvas, cv2.MORPH_CLOSE, np.ones((5, 5), np.uint8))
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(closed, connectivity=8)
-    if n <= 2:
-        return closed.astype(bool)
-    return labels == 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
+    return cv2.morphologyEx(canvas, cv2.MORPH_CLOSE, np.ones((5, 5), np.uint8)).astype(bool)
 
 
 def _table_grid(table: TablePlane, intrinsics: Intrinsics, box: tuple, f: int) -> tuple[np.ndarray, tuple[int, int]]:
