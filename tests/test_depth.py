@@ -169,8 +169,9 @@ def test_thin_single_layer_the_warp_took_in_is_found_by_the_grown_reading():
 
 
 def test_the_grown_reading_keeps_clear_of_table_relief_by_the_border():
-    # training seed: the mask grown on the flattened map took a table blob reaching the image's
-    # border through a neck (IoU 0.97 -> 0.70, with a quieter table); the border check stops it
+    # training seed: the third reading's first form, growing with a full reading per pass and no
+    # border check, took a table blob reaching the image's border through a neck (IoU 0.97 ->
+    # 0.70, with a quieter table); the kept form leaves the frame as the first readings had it
     scene = make_scene(411_011, n_folds=2)
     frame = fs.prepare_depth(scene.depth)
     truth = scene.garment_mask
