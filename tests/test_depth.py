@@ -179,6 +179,35 @@ def test_the_grown_reading_keeps_clear_of_table_relief_by_the_border():
     assert (frame.garment_mask & truth).sum() / (frame.garment_mask | truth).sum() > 0.95
 
 
+@pytest.mark.parametrize("relief_to_the_border", [False, True])
+def test_the_grown_reading_on_a_constructed_frame(relief_to_the_border):
+    """A 2 mm single layer the reading so far left out of its mask (which holds only the 4 mm
+    double layer) is grown into, and the table is quieter; a raised patch joined to it by a neck
+    and reaching the image's border is table relief, and no growth is taken."""
+    from foldsense.depth import _border_contact, _grown_reading, _table_noise
+
+    rng = np.random.default_rng(0)
+    height = rng.normal(0.0, 0.0005, (240, 320))
+    height[60:181, 60:201] += 0.002  # the single layer
+    height[60:121, 60:201] += 0.002  # the double layer
+    if relief_to_the_border:
+        height[100:141, 200:261] += 0.0015  # a neck ...
+        height[40:201, 260:320] += 0.0015  # ... to a patch on the border
+    valid = np.ones(height.shape, bool)
+    mask = np.zeros(height.shape, bool)
+    mask[60:121, 60:201] = True
+    noise = _table_noise(height, valid, mask)
+    grown = _grown_reading(height, valid, height, mask, noise, 0.8, fs.DepthParams())
+    if relief_to_the_border:
+        assert grown is None
+    else:
+        flat, garment, noise_after = grown
+        single = np.zeros(height.shape, bool)
+        single[60:181, 60:201] = True
+        assert (garment & single).sum() / (garment | single).sum() > 0.95
+        assert noise_after < 0.94 * noise and _border_contact(garment, valid)[0] == 0
+
+
 def test_the_warp_is_fitted_again_where_the_garment_reaches_the_first_fits_table():
     # training seed: 2.0 mm cloth whose thin parts the first mask (before the bands were removed)
     # missed, so the first warp fit took some of the cloth for table; the garment found on the
