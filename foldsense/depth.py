@@ -856,6 +856,19 @@ def _segment_off_the_border(height: np.ndarray, valid: np.ndarray, mask: np.ndar
     return None
 
 
+def _warp_table(valid: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """The pixels a table warp is fitted to around a garment ``mask``: valid and more than 4 px
+    off it."""
+    return valid & ~cv2.dilate(mask.astype(np.uint8), np.ones((9, 9), np.uint8)).astype(bool)
+
+
+def _cut_by_border(mask: np.ndarray, valid: np.ndarray, params: DepthParams) -> bool:
+    """Whether more of ``mask``'s outline than ``params.max_border_contact`` runs along the border
+    or a dead band (:func:`_border_contact`)."""
+    contact, outline_length = _border_contact(mask, valid)
+    return contact > params.max_border_contact * outline_length
+
+
 def _grown_reading(height: np.ndarray, valid: np.ndarray, flat: np.ndarray, mask: np.ndarray, noise: float,
                    median_depth: float, params: DepthParams) -> tuple[np.ndarray, np.ndarray, float] | None:
     """The third reading of a frame (``DepthParams.grow_*``): (flattened height, mask, noise)
@@ -870,7 +883,6 @@ def _grown_reading(height: np.ndarray, valid: np.ndarray, flat: np.ndarray, mask
     relaxed = replace(params, k_high=params.retry_k_high, k_low=params.retry_k_low)
     # the lower thresholds' mask swells past the rim by about the smoothing's reach on every frame
     rim = square_of_disk(int(np.ceil(2 * params.smoothing_sigma_px)))
-    grow = np.ones((9, 9), np.uint8)
     start, best = noise, None
     for _ in range(params.grow_passes):
         least = max(params.grow_min_px, params.grow_min_fraction * np.count_nonzero(mask))
@@ -878,11 +890,10 @@ def _grown_reading(height: np.ndarray, valid: np.ndarray, flat: np.ndarray, mask
         if np.count_nonzero(candidate & ~cv2.dilate(mask.astype(np.uint8), rim).astype(bool)) < least:
             break
         seed = candidate | mask
-        flat_b = flat - _quadratic_surface(flat, valid & ~cv2.dilate(seed.astype(np.uint8), grow).astype(bool))
+        flat_b = flat - _quadratic_surface(flat, _warp_table(valid, seed))
         mask_b = _segment_coarse(flat_b, valid, params)
         noise_b = _table_noise(flat_b, valid, mask_b)
-        contact, outline_length = _border_contact(mask_b, valid)
-        if contact > params.max_border_contact * outline_length:
+        if _cut_by_border(mask_b, valid, params):
             break  # table relief by the border, not cloth
         if noise_b < (best[1] if best is not None else noise):
             best = (seed, noise_b)
@@ -894,8 +905,7 @@ def _grown_reading(height: np.ndarray, valid: np.ndarray, flat: np.ndarray, mask
     if best is None or best[1] > (1.0 - 0.5 * params.grow_noise_drop) * start:
         return None
     flat_b, mask_b, noise_b = _remove_relief(height, valid, best[0], median_depth, params, False)
-    contact, outline_length = _border_contact(mask_b, valid)
-    if noise_b > (1.0 - params.grow_noise_drop) * start or contact > params.max_border_contact * outline_length:
+    if noise_b > (1.0 - params.grow_noise_drop) * start or _cut_by_border(mask_b, valid, params):
         return None
     return flat_b, mask_b, noise_b
 
@@ -1000,14 +1010,13 @@ def _remove_relief(height: np.ndarray, valid: np.ndarray, mask: np.ndarray, medi
         # thin cloth). Where the garment found on the flattened map reaches into that table (thin
         # cloth the first mask missed, lifting the fit), the warp is fitted again around it
         # (``params.warp_refit_fraction``). A given mask is the table's complement already.
-        grow = np.ones((9, 9), np.uint8)
-        table = valid & ~cv2.dilate(mask.astype(np.uint8), grow).astype(bool)
+        table = _warp_table(valid, mask)
         flat = height - _quadratic_surface(height, table)
         if not given_mask:
             mask = _segment(flat, valid, params)
-            grown = cv2.dilate(mask.astype(np.uint8), grow).astype(bool)
-            if np.count_nonzero(table & grown) > params.warp_refit_fraction * np.count_nonzero(table):
-                table = valid & ~grown
+            around = _warp_table(valid, mask)
+            if np.count_nonzero(table & ~around) > params.warp_refit_fraction * np.count_nonzero(table):
+                table = around
                 flat = height - _quadratic_surface(height, table)
                 mask = _segment(flat, valid, params)
         height = flat

@@ -15,7 +15,7 @@ import cv2
 import numpy as np
 
 from .errors import DepthShapeError
-from .raster import fill_holes, grown_box, median, pixel_index, square_of_disk, thinned_at
+from .raster import block_box, fill_holes, grown_box, median, pixel_index, square_of_disk, thinned_at
 from .types import KINECT, Intrinsics, Label, TablePlane
 
 __all__ = [
@@ -185,10 +185,9 @@ def double_layer_flap(
     # boundary onto the steps at full resolution
     box = grown_box(full, int(np.ceil(3 * smoothing_px)) + 1)
     f = max(int(downsample), 1)
-    rows, cols = (box[0].stop - box[0].start) // f, (box[1].stop - box[1].start) // f
+    box, rows, cols = block_box(box, f)
     if rows < 3 or cols < 3:
         return empty
-    box = (slice(box[0].start, box[0].start + f * rows), slice(box[1].start, box[1].start + f * cols))
     full_garment = full[box]
     filled = np.nan_to_num(np.asarray(height, np.float32)[box])
     h, garment = filled, full_garment
@@ -628,10 +627,9 @@ def flap_table_parts(
         return empty
     f = max(int(downsample), 1)
     box = grown_box(garment, 2)
-    rows, cols = (box[0].stop - box[0].start) // f, (box[1].stop - box[1].start) // f
+    box, rows, cols = block_box(box, f)
     if rows < 4 or cols < 4:
         return empty
-    box = (slice(box[0].start, box[0].start + f * rows), slice(box[1].start, box[1].start + f * cols))
     garment_b, flap_b = garment[box], flap[box]
     single = cv2.morphologyEx((garment_b & ~flap_b).astype(np.uint8), cv2.MORPH_OPEN, np.ones((5, 5), np.uint8))
     n, labels, stats, _ = cv2.connectedComponentsWithStats(single, connectivity=4)

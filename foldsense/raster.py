@@ -5,7 +5,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-__all__ = ["blocks", "column_nanmedian", "column_trimmed_mean", "fill_holes", "grown_box", "median", "pixel_index", "square_of_disk",
+__all__ = ["block_box", "blocks", "column_nanmedian", "column_trimmed_mean", "fill_holes", "grown_box", "median", "pixel_index", "square_of_disk",
            "thinned", "thinned_at", "unbinned", "unbinned_points"]
 
 
@@ -115,6 +115,13 @@ def blocks(image: np.ndarray, factor: int) -> np.ndarray:
     view; rows and columns past the last whole block are left out."""
     rows, cols = image.shape[0] // factor, image.shape[1] // factor
     return image[: rows * factor, : cols * factor].reshape(rows, factor, cols, factor, *image.shape[2:])
+
+
+def block_box(box: tuple[slice, slice], factor: int) -> tuple[tuple[slice, slice], int, int]:
+    """``box`` (row slice, column slice) cut to its whole ``factor`` × ``factor`` blocks from its
+    top-left corner, and the number of block rows and columns."""
+    rows, cols = (box[0].stop - box[0].start) // factor, (box[1].stop - box[1].start) // factor
+    return (slice(box[0].start, box[0].start + factor * rows), slice(box[1].start, box[1].start + factor * cols)), rows, cols
 
 
 def unbinned(image: np.ndarray, factor: int, shape: tuple[int, int]) -> np.ndarray:
