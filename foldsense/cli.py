@@ -11,7 +11,44 @@ from . import __version__
 from .depth import BAND_ORIENTATIONS, DepthParams
 from .errors import FoldsenseError
 
-__all__ = ["main", "build_parser", "write_scenes"]
+__all__ = ["main", "build_parser", "write_scenes", "scene_option"]
+
+# SceneConfig fields the command line does not change through --scene: its own flags set them
+# (--folds) or they are no single value (the camera, the sensor model)
+_NOT_SCENE_OPTIONS = ("n_folds", "intrinsics", "sensor")
+
+
+def scene_option(text: str) -> tuple:
+    """``FIELD=VALUE`` for one :class:`~foldsense.synth.SceneConfig` field, parsed by the field's
+    type: a number, true / false, or comma-separated values for a range or a list of garment types.
+    Raises ``argparse.ArgumentTypeError`` naming the problem."""
+    from dataclasses import fields
+
+    from .synth import SceneConfig
+
+    name, sep, value = text.partition("=")
+    name, value = name.strip(), value.strip()
+    defaults = {f.name: getattr(SceneConfig(), f.name) for f in fields(SceneConfig) if f.name not in _NOT_SCENE_OPTIONS}
+    if not sep or name not in defaults:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected FIELD=VALUE with FIELD one of {', '.join(defaults)}")
+    default = defaults[name]
+    try:
+        if isinstance(default, bool):
+            if value.lower() not in ("true", "false", "1", "0", "yes", "no"):
+                raise ValueError(f"{value!r} is not true or false")
+            parsed = value.lower() in ("true", "1", "yes")
+        elif isinstance(default, (int, float)):
+            parsed = type(default)(value)
+        elif all(isinstance(v, str) for v in default):
+            parsed = tuple(v.strip() for v in value.split(",") if v.strip())
+        else:
+            parsed = tuple(float(v) for v in value.split(","))
+            if len(parsed) != len(default) or parsed[0] > parsed[1]:
+                raise ValueError(f"{name} is a range MIN,MAX, got {value!r}")
+        replace(SceneConfig(), **{name: parsed})  # the config's own checks (garment types, ...)
+    except ValueError as err:
+        raise argparse.ArgumentTypeError(f"{text!r}: {err}") from None
+    return name, parsed
 
 
 def write_scenes(
@@ -111,6 +148,10 @@ def build_parser() -> argparse.ArgumentParser:
     evaluate.add_argument("--hard", action="store_true",
                           help="pipeline: the hard scenes (thin fabric 1.5-3 mm, heavy wrinkles, x2 sensor noise, "
                                "10%% missing pixels)")
+    evaluate.add_argument("--scene", type=scene_option, action="append", default=[], metavar="FIELD=VALUE",
+                          help="pipeline: draw the scenes with this SceneConfig field changed (repeatable; after "
+                               "--hard and --distance), e.g. flap_fraction=0.47,0.53 (half folds), "
+                               "thickness_range=0.004,0.01, garment_types=towel,tshirt, hems=false")
 
     train = sub.add_parser("train", help="train the junction dictionary's two forests and the axis SVM from training seeds")
     train.add_argument("--what", choices=("all", "dictionary", "axis", "graph"), default="all",
@@ -212,6 +253,11 @@ def main(argv: list[str] | None = None) -> int:
                     config = replace(config or SceneConfig(n_folds=args.folds), distance_range=tuple(args.distance))
                     low, high = config.distance_range
                     print(f"Cameras {low:.2f}-{high:.2f} m above the table.\n")
+                if args.scene:
+                    from .synth import SceneConfig
+
+                    config = replace(config or SceneConfig(n_folds=args.folds), **dict(args.scene))
+                    print("Scenes drawn with " + ", ".join(f"{k} = {v}" for k, v in args.scene) + ".\n")
                 reports = evaluate_methods(args.n, methods=methods, n_folds=args.folds, unknown_folds=args.unknown_folds,
                                            first_seed=first_seed, config=config, true_mask=args.true_mask)
                 for report in reports.values():

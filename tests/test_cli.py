@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import argparse
+
 import cv2
 import numpy as np
 import pytest
@@ -85,6 +87,39 @@ def test_evaluate_pipeline_at_another_camera_distance(monkeypatch, capsys):
     drawn.clear()
     assert cli.main(["evaluate", "pipeline", "--n", "1", "--folds", "1", "--method", "dfs", "--hard", "--distance", "1.1", "1.2"]) == 0
     assert drawn == [(1.1, 1.2)]  # the hard scenes, seen from further away
+
+
+def test_evaluate_pipeline_on_scenes_drawn_otherwise(monkeypatch, capsys):
+    import foldsense.evaluate as evaluate
+
+    drawn = []
+
+    def recording(seed, config):
+        drawn.append(config)
+        return make_scene(seed, config)
+
+    make_scene = evaluate.make_scene
+    monkeypatch.setattr(evaluate, "make_scene", recording)
+    args = ["evaluate", "pipeline", "--n", "1", "--folds", "1", "--method", "dfs", "--hard", "--scene", "flap_fraction=0.47,0.53",
+            "--scene", "garment_types=towel", "--scene", "hems=false", "--scene", "wrinkles=0"]
+    assert cli.main(args) == 0
+    (config,) = drawn
+    assert config.flap_fraction == (0.47, 0.53) and config.garment_types == ("towel",) and config.hems is False
+    assert config.wrinkles == 0.0 and config.thickness_range == (0.0015, 0.003)  # the rest of --hard stands
+    assert "Scenes drawn with flap_fraction = (0.47, 0.53), garment_types = ('towel',)" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("option, problem", [
+    ("flap_fraction=0.6,0.5", "a range MIN,MAX"),
+    ("colour=red", "FIELD one of"),
+    ("n_folds=2", "FIELD one of"),  # --folds sets it
+    ("garment_types=towel,sock", "non-empty subset"),
+    ("hems=maybe", "not true or false"),
+    ("wrinkles=heavy", "could not convert"),
+])
+def test_a_bad_scene_option_is_refused_by_name(option, problem):
+    with pytest.raises(argparse.ArgumentTypeError, match=problem):
+        cli.scene_option(option)
 
 
 def test_evaluate_pipeline_pairs_the_methods(capsys):
