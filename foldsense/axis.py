@@ -66,7 +66,6 @@ __all__ = [
     "extend_along_outline",
     "extend_over_outline_edges",
     "lengthen_axis",
-    "ends_on_garment",
 ]
 
 CORNER_TYPES = ("L", "I", "arrow", "T")
@@ -992,46 +991,4 @@ def lengthen_axis(height: np.ndarray, garment_mask: np.ndarray, edges: Edges, se
     (2, 2) float
     """
     along = extend_along_outline(height, garment_mask, segment, edges.max_dx)
-    return ends_on_garment(garment_mask, segment, extend_over_outline_edges(edges, along))
-
-
-def ends_on_garment(garment_mask: np.ndarray, segment: np.ndarray, lengthened: np.ndarray, *, reach_px: int = 2) -> np.ndarray:
-    """A lengthened axis with each end that moved drawn back along its line to where the garment
-    lies within ``reach_px`` of it.
-
-    An axis ends on the garment's outline. An outline edge running parallel to the axis a few
-    pixels to its side (the short side of a notch at the fold's end, the other layer's outline)
-    passes :func:`extend_over_outline_edges`' tests, and its far end projected onto the axis's
-    line then lies on the table.
-
-    Parameters
-    ----------
-    garment_mask : (H, W) bool
-    segment : (2, 2) float
-        The axis before lengthening (pixels); its ends are never moved inwards.
-    lengthened : (2, 2) float
-        The same axis with its ends moved out along its line.
-    reach_px : int
-        How far from the garment an end may lie (pixels).
-
-    Returns
-    -------
-    (2, 2) float
-    """
-    mask = np.asarray(garment_mask, bool)
-    h, w = mask.shape
-    out = np.array(lengthened, float)
-    for side in (0, 1):
-        start, end = np.asarray(segment, float)[side], out[side]
-        gap = float(np.hypot(*(end - start)))
-        if gap < 1.0:
-            continue
-        for t in np.arange(gap, 0.0, -1.0):
-            x, y = np.round(start + (end - start) * (t / gap)).astype(int)
-            window = mask[max(y - reach_px, 0):min(y + reach_px + 1, h), max(x - reach_px, 0):min(x + reach_px + 1, w)]
-            if window.any():
-                out[side] = start + (end - start) * (t / gap)
-                break
-        else:
-            out[side] = start
-    return out
+    return extend_over_outline_edges(edges, along)

@@ -17,7 +17,6 @@ from foldsense.axis import (
     _outline_bridges,
     axis_candidates,
     extend_along_outline,
-    ends_on_garment,
     extend_over_outline_edges,
     segment_hausdorff,
     select_axes,
@@ -412,20 +411,6 @@ def test_an_axis_lengthened_on_the_height_map_stops_where_the_outline_bends_away
     assert 445 <= out[1, 0] <= 450
     assert extend_along_outline(np.where(notched, np.float32(0.006), np.float32(0.0)), notched,
                                 np.array([[150.0, 100.0], [190.0, 100.0]]), max_dx=350.0, hug_gap_frac=0.0)[1, 0] < 200
-
-
-def test_a_lengthened_axis_end_off_the_garment_is_drawn_back_to_it():
-    # the fold runs along y = 100 from x = 100 to the garment's corner at x = 300; the outline
-    # then steps 7 px in and runs on parallel (a notch's side), which put the end at x = 340
-    rows, cols = np.mgrid[:300, :500]
-    garment = (rows >= 100) & (rows < 250) & (cols >= 100) & (cols < 300) | (rows >= 107) & (rows < 250) & (cols >= 100) & (cols < 360)
-    axis = np.array([[120.0, 100.0], [280.0, 100.0]])
-    out = ends_on_garment(garment, axis, np.array([[100.0, 100.0], [340.0, 100.0]]))
-    np.testing.assert_allclose(out[0], [100.0, 100.0])  # on the garment: kept
-    assert 299 <= out[1, 0] <= 302 and out[1, 1] == 100.0  # within 2 px of the corner
-    # an end that did not move stays, even off the garment, and nothing is drawn inwards past it
-    np.testing.assert_allclose(ends_on_garment(garment, np.array([[120.0, 90.0], [280.0, 90.0]]),
-                                               np.array([[120.0, 90.0], [340.0, 90.0]])), [[120.0, 90.0], [280.0, 90.0]])
 
 
 def test_an_axis_is_lengthened_over_the_outline_edges_continuing_it():
