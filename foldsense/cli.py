@@ -62,11 +62,14 @@ def write_scenes(
     ideal_sensor: bool = False,
     preview: bool = False,
     distance_range: tuple[float, float] | None = None,
+    scene_overrides: dict | None = None,
 ) -> list[Path]:
     """Generate ``n`` scenes with seeds ``seed … seed + n - 1`` into ``out_dir``.
 
     Each scene is ``scene_s{seed:07d}.npz`` (see :func:`foldsense.synth.save_scene`), with a
-    ``.png`` preview beside it when ``preview``. Returns the written ``.npz`` paths.
+    ``.png`` preview beside it when ``preview``. ``scene_overrides`` sets other
+    :class:`~foldsense.synth.SceneConfig` fields (after the others). Returns the written ``.npz``
+    paths.
     """
     from . import plot
     from .synth import SceneConfig, SensorModel, make_scene, save_scene
@@ -75,6 +78,8 @@ def write_scenes(
     config = SceneConfig(n_folds=n_folds, sequential=sequential, sensor=sensor)
     if distance_range is not None:
         config = replace(config, distance_range=tuple(distance_range))
+    if scene_overrides:
+        config = replace(config, **scene_overrides)
     out = Path(out_dir)
     written = []
     for s in range(seed, seed + n):
@@ -109,6 +114,9 @@ def build_parser() -> argparse.ArgumentParser:
                        help="camera-to-table distance range in metres (default 0.70 1.00)")
     synth.add_argument("--ideal-sensor", action=argparse.BooleanOptionalAction, default=False,
                        help="noise-free depth, every pixel valid")
+    synth.add_argument("--scene", type=scene_option, action="append", default=[], metavar="FIELD=VALUE",
+                       help="draw the scenes with this SceneConfig field changed (repeatable), e.g. "
+                            "flap_fraction=0.47,0.53 or garment_types=towel")
 
     analyze = sub.add_parser("analyze", help="find the fold axes and layers in a depth file")
     analyze.add_argument("depth_file", type=Path, help=".png (16-bit), .npy or .npz depth image")
@@ -149,8 +157,8 @@ def build_parser() -> argparse.ArgumentParser:
                           help="pipeline: the hard scenes (thin fabric 1.5-3 mm, heavy wrinkles, x2 sensor noise, "
                                "10%% missing pixels)")
     evaluate.add_argument("--scene", type=scene_option, action="append", default=[], metavar="FIELD=VALUE",
-                          help="pipeline: draw the scenes with this SceneConfig field changed (repeatable; after "
-                               "--hard and --distance), e.g. flap_fraction=0.47,0.53 (half folds), "
+                          help="pipeline and depth: draw the scenes with this SceneConfig field changed (repeatable; "
+                               "after --hard and --distance), e.g. flap_fraction=0.47,0.53 (half folds), "
                                "thickness_range=0.004,0.01, garment_types=towel,tshirt, hems=false")
 
     train = sub.add_parser("train", help="train the junction dictionary's two forests and the axis SVM from training seeds")
@@ -202,7 +210,7 @@ def main(argv: list[str] | None = None) -> int:
             paths = write_scenes(
                 args.out, n=args.n, seed=args.seed, n_folds=args.folds, sequential=args.sequential,
                 noise_scale=args.noise_scale, ideal_sensor=args.ideal_sensor, preview=args.preview,
-                distance_range=args.distance,
+                distance_range=args.distance, scene_overrides=dict(args.scene),
             )
             print(f"wrote {len(paths)} scene(s) to {args.out}")
         elif args.command == "analyze":
@@ -268,7 +276,13 @@ def main(argv: list[str] | None = None) -> int:
                     print()
                     print(paired_markdown(reports))
             elif args.stage == "depth":
-                print(evaluate_depth(args.n, n_folds=args.folds, first_seed=first_seed).markdown())
+                config = None
+                if args.scene:
+                    from .synth import SceneConfig
+
+                    config = replace(SceneConfig(n_folds=args.folds), **dict(args.scene))
+                    print("Scenes drawn with " + ", ".join(f"{k} = {v}" for k, v in args.scene) + ".\n")
+                print(evaluate_depth(args.n, n_folds=args.folds, first_seed=first_seed, config=config).markdown())
             else:
                 from .dictionary import JunctionDictionary
 

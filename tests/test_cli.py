@@ -36,6 +36,20 @@ def test_synth_switches_both_ways(tmp_path):
     assert scene.config.sensor.noise_sigma_m == pytest.approx(0.002) and scene.config.sequential
 
 
+def test_synth_draws_scenes_otherwise(tmp_path):
+    cli.main(["synth", "--n", "1", "--seed", "5", "--out", str(tmp_path), "--scene", "garment_types=towel",
+              "--scene", "flap_fraction=0.47,0.53"])
+    scene = load_scene(tmp_path / "scene_s0000005.npz")
+    assert scene.garment_type == "towel" and scene.config.flap_fraction == (0.47, 0.53)
+    assert 0.47 <= scene.flap_fractions[0] <= 0.53
+
+
+def test_evaluate_depth_on_scenes_drawn_otherwise(capsys):
+    assert cli.main(["evaluate", "depth", "--n", "1", "--first-seed", "412000", "--scene", "thickness_range=0.004,0.01"]) == 0
+    out = capsys.readouterr().out
+    assert "Scenes drawn with thickness_range = (0.004, 0.01)." in out and "IoU" in out
+
+
 def test_synth_refuses_zero_scenes(tmp_path):
     with pytest.raises(SystemExit):
         cli.main(["synth", "--n", "0", "--out", str(tmp_path)])
