@@ -51,6 +51,17 @@ def scene_option(text: str) -> tuple:
     return name, parsed
 
 
+def _drawn_otherwise(config, n_folds: int, options: list):
+    """``config`` (or the default scenes of ``n_folds`` folds) with the ``--scene`` options set,
+    said on stdout; ``config`` itself without options."""
+    if not options:
+        return config
+    from .synth import SceneConfig
+
+    print("Scenes drawn with " + ", ".join(f"{k} = {v}" for k, v in options) + ".\n")
+    return replace(config or SceneConfig(n_folds=n_folds), **dict(options))
+
+
 def write_scenes(
     out_dir: str | Path,
     *,
@@ -261,11 +272,7 @@ def main(argv: list[str] | None = None) -> int:
                     config = replace(config or SceneConfig(n_folds=args.folds), distance_range=tuple(args.distance))
                     low, high = config.distance_range
                     print(f"Cameras {low:.2f}-{high:.2f} m above the table.\n")
-                if args.scene:
-                    from .synth import SceneConfig
-
-                    config = replace(config or SceneConfig(n_folds=args.folds), **dict(args.scene))
-                    print("Scenes drawn with " + ", ".join(f"{k} = {v}" for k, v in args.scene) + ".\n")
+                config = _drawn_otherwise(config, args.folds, args.scene)
                 reports = evaluate_methods(args.n, methods=methods, n_folds=args.folds, unknown_folds=args.unknown_folds,
                                            first_seed=first_seed, config=config, true_mask=args.true_mask)
                 for report in reports.values():
@@ -276,12 +283,7 @@ def main(argv: list[str] | None = None) -> int:
                     print()
                     print(paired_markdown(reports))
             elif args.stage == "depth":
-                config = None
-                if args.scene:
-                    from .synth import SceneConfig
-
-                    config = replace(SceneConfig(n_folds=args.folds), **dict(args.scene))
-                    print("Scenes drawn with " + ", ".join(f"{k} = {v}" for k, v in args.scene) + ".\n")
+                config = _drawn_otherwise(None, args.folds, args.scene)
                 print(evaluate_depth(args.n, n_folds=args.folds, first_seed=first_seed, config=config).markdown())
             else:
                 from .dictionary import JunctionDictionary
