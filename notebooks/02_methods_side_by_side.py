@@ -13,7 +13,10 @@
 # The same held-out scenes through `foldsense.analyze` with `method="dfs"` (the paper's
 # depth-first search) and `method="graph"` (the joint labelling), scored the way
 # `foldsense evaluate pipeline` scores them, plus the factor-graph ablations in `graphs/`.
-# The default size is small so CI can run it; raise `N_SCENES` for figures worth quoting.
+# The default size is small so CI can run it; raise `N_SCENES` for figures worth quoting. `SCENE`
+# draws the scenes otherwise (any `SceneConfig` field, as `foldsense evaluate pipeline --scene`
+# does): `{"flap_fraction": (0.47, 0.53)}` for half folds, `{"thickness_range": (0.004, 0.01)}`
+# for the real frames' thicker cloth.
 
 # %% tags=["parameters"]
 from pathlib import Path
@@ -21,6 +24,7 @@ from pathlib import Path
 N_SCENES = 2
 FOLDS = 1
 MODELS = ("full", "no_closure")
+SCENE: dict = {}
 OUT = Path("notebook_out")
 
 # %%
@@ -34,7 +38,7 @@ from foldsense.synth import make_scene
 OUT.mkdir(exist_ok=True)
 rows = []
 for seed in range(EVAL_SEEDS.start, EVAL_SEEDS.start + N_SCENES):
-    scene = make_scene(seed, n_folds=FOLDS)
+    scene = make_scene(seed, n_folds=FOLDS, **SCENE)
     try:
         runs = {"dfs": fs.analyze(scene.depth, n_folds=FOLDS, method="dfs")}
     except fs.FoldsenseError as exc:
