@@ -869,6 +869,12 @@ def _cut_by_border(mask: np.ndarray, valid: np.ndarray, params: DepthParams) -> 
     return contact > params.max_border_contact * outline_length
 
 
+def _retry_params(params: DepthParams) -> DepthParams:
+    """``params`` with the second reading's lower mask thresholds (``retry_k_high``, ``retry_k_low``),
+    which the third reading grows its masks with too."""
+    return replace(params, k_high=params.retry_k_high, k_low=params.retry_k_low)
+
+
 def _grown_reading(height: np.ndarray, valid: np.ndarray, flat: np.ndarray, mask: np.ndarray, noise: float,
                    median_depth: float, params: DepthParams) -> tuple[np.ndarray, np.ndarray, float] | None:
     """The third reading of a frame (``DepthParams.grow_*``): (flattened height, mask, noise)
@@ -880,7 +886,7 @@ def _grown_reading(height: np.ndarray, valid: np.ndarray, flat: np.ndarray, mask
     one more quadratic fit and the mask found again at half resolution; only the growth kept is
     then read in full (bands, warp and mask from ``height``), and kept if its table is quieter.
     """
-    relaxed = replace(params, k_high=params.retry_k_high, k_low=params.retry_k_low)
+    relaxed = _retry_params(params)
     # the lower thresholds' mask swells past the rim by about the smoothing's reach on every frame
     rim = square_of_disk(int(np.ceil(2 * params.smoothing_sigma_px)))
     start, best = noise, None
@@ -1090,8 +1096,7 @@ def prepare_depth(
     if given is not None:
         height, mask, noise = _remove_relief(height, valid, given, median_depth, params, True)
     else:
-        first, relaxed = _segment_coarse(height, valid, params, replace(params, k_high=params.retry_k_high,
-                                                                         k_low=params.retry_k_low))
+        first, relaxed = _segment_coarse(height, valid, params, _retry_params(params))
         flat, mask, noise = _remove_relief(height, valid, first, median_depth, params, False)
         # When the table's warp and bands stand as high as thin cloth, the noise they inflate
         # lifts the first mask's thresholds above the garment: the mask is a blob of relief and
